@@ -1,0 +1,76 @@
+"""The float64 reference of the line-of-sight rule (SPEC, "Geometry").
+
+Points are ``(x, y)`` in px, ``x`` = column, ``y`` = row, origin at the image's top-left corner;
+cell ``(r, c)`` is the closed square ``[c, c+1] x [r, r+1]``. A segment is blocked when the closed
+segment meets any closed obstacle square, or any cell outside the map: touching counts, so a
+segment through the corner shared by two diagonal obstacle cells is blocked.
+
+The test is a walk along the segment's major axis. In each unit strip ``[s, s+1]`` of that axis the
+segment spans a minor-axis interval ``[lo, hi]`` of length <= 1, and the closed cells it meets in
+the strip are exactly rows ``ceil(lo) - 1 .. floor(hi)`` (at most three). Nothing is sampled: the
+only error is float64 rounding (~1e-12 px), far inside SPEC's eps = 1e-3 px band. The Taichi kernel
+in ``kernels/los.py`` runs the same walk in float32.
+"""
+
+import numpy as np
+
+
+def _strip_cells(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """All cells (rows, cols) whose closed square meets the closed segment a-b, float64."""
+    (ax, ay), (bx, by) = a, b
+    x_major = abs(bx - ax) >= abs(by - ay)
+    ua, va, ub, vb = (ax, ay, bx, by) if x_major else (ay, ax, by, bx)
+    slope = (vb - va) / (ub - ua) if ub != ua else 0.0
+    u_lo, u_hi = min(ua, ub), max(ua, ub)
+    strips = np.arange(np.ceil(u_lo) - 1, np.floor(u_hi) + 1)
+    u0 = np.maximum(strips, u_lo)
+    u1 = np.minimum(strips + 1, u_hi)
+    v0 = va + (u0 - ua) * slope
+    v1 = va + (u1 - ua) * slope
+    first = np.ceil(np.minimum(v0, v1)) - 1
+    last = np.floor(np.maximum(v0, v1))
+    offsets = np.arange(3)
+    minor = first[:, None] + offsets[None, :]
+    keep = minor <= last[:, None]
+    major = np.broadcast_to(strips[:, None], minor.shape)
+    major, minor = major[keep].astype(np.int64), minor[keep].astype(np.int64)
+    return (minor, major) if x_major else (major, minor)
+
+
+def segment_blocked(free: np.ndarray, a, b) -> bool:
+    """True if the segment a-b (px, (x, y)) meets an obstacle cell or leaves the map."""
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+        return True
+    rows, cols = _strip_cells(a, b)
+    height, width = free.shape
+    inside = (rows >= 0) & (rows < height) & (cols >= 0) & (cols < width)
+    if not inside.all():
+        return True
+    return not bool(free[rows, cols].all())
+
+
+def segments_blocked(free: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`segment_blocked` for each row of a, b (S, 2) -> (S,) bool."""
+    a = np.asarray(a, dtype=np.float64).reshape(-1, 2)
+    b = np.asarray(b, dtype=np.float64).reshape(-1, 2)
+    return np.array([segment_blocked(free, p, q) for p, q in zip(a, b)], dtype=bool)
+
+
+def path_length(path: np.ndarray) -> float:
+    """Sum of the Euclidean segment lengths of a (K, 2) polyline, px."""
+    path = np.asarray(path, dtype=np.float64)
+    if len(path) < 2:
+        return 0.0
+    return float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
+
+
+def validate_path(free: np.ndarray, path: np.ndarray) -> bool:
+    """True if every segment of the (K, 2) polyline is free by the float64 rule (K >= 1)."""
+    path = np.asarray(path, dtype=np.float64)
+    if path.ndim != 2 or path.shape[1] != 2 or len(path) == 0:
+        return False
+    if len(path) == 1:
+        return not segment_blocked(free, path[0], path[0])
+    return not segments_blocked(free, path[:-1], path[1:]).any()

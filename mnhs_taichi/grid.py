@@ -1,0 +1,90 @@
+"""Grid helpers: robot-radius inflation, start/goal resolution, cell centres (SPEC, "Geometry")."""
+
+import numpy as np
+
+
+class EndpointError(ValueError):
+    """A start or goal that is off the map or not in free space."""
+
+
+def inflate(free: np.ndarray, radius: float) -> np.ndarray:
+    """Grow the obstacles of ``free`` (H, W) bool by a robot radius ``radius`` px.
+
+    A cell stays free when its centre is farther than ``radius`` from every obstacle cell, where
+    the distance to an obstacle cell is measured from its centre less half a cell: ``D > r + 0.5``
+    with ``D`` the exact Euclidean centre-to-centre distance of OpenCV's distance transform. That is
+    the true distance to the obstacle's edge along a row or column, and at most (sqrt(2) - 1) / 2
+    ~ 0.21 px generous on a diagonal. Outside the map counts as obstacle. ``radius = 0`` returns a
+    copy of ``free``.
+    """
+    import cv2
+
+    if radius < 0:
+        raise ValueError(f"robot radius must be >= 0, got {radius}")
+    free = np.asarray(free, dtype=bool)
+    if radius == 0:
+        return free.copy()
+    pad = int(np.ceil(radius)) + 2
+    padded = np.pad(free, pad, constant_values=False).astype(np.uint8)
+    distance = cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    return (distance > radius + 0.5)[pad:-pad, pad:-pad]
+
+
+def cell_centre(cell) -> np.ndarray:
+    """The centre (x + 0.5, y + 0.5) of integer cell (x, y), float64 px."""
+    return np.asarray(cell, dtype=np.float64) + 0.5
+
+
+def nearest_free_cell(free: np.ndarray, corner) -> tuple[int, int]:
+    """The free cell (x, y) whose centre is nearest the point ``corner`` (x, y) px; ties in row order."""
+    rows, cols = np.nonzero(free)
+    if rows.size == 0:
+        raise EndpointError("the map has no free cell")
+    distance = np.hypot(cols + 0.5 - corner[0], rows + 0.5 - corner[1])
+    k = int(np.argmin(distance))
+    return int(cols[k]), int(rows[k])
+
+
+def check_cell(free: np.ndarray, cell, role: str, base_free: np.ndarray | None = None) -> tuple[int, int]:
+    """Validate an explicit start or goal ``cell`` (x, y) against ``free``; returns it as ints.
+
+    ``base_free`` is the grid before inflation, so the message can say whether the cell is an
+    obstacle or only too close to one for the robot's radius.
+    """
+    x, y = (int(v) for v in cell)
+    height, width = free.shape
+    if not (0 <= x < width and 0 <= y < height):
+        raise EndpointError(f"{role} ({x},{y}) is off the map ({width}x{height} cells)")
+    if not free[y, x]:
+        if base_free is not None and base_free[y, x]:
+            raise EndpointError(f"{role} ({x},{y}) is within the robot radius of an obstacle")
+        raise EndpointError(f"{role} ({x},{y}) is inside an obstacle")
+    return x, y
+
+
+def resolve_endpoints(free: np.ndarray, start=None, goal=None, base_free=None) -> tuple[tuple, tuple]:
+    """Start and goal cells (x, y): explicit ones validated, None -> SPEC's defaults.
+
+    Default start: the free cell nearest the top-left corner; default goal: the free cell nearest
+    the bottom-right corner (the paper's setting).
+    """
+    height, width = free.shape
+    if start is None:
+        start = nearest_free_cell(free, (0.0, 0.0))
+    else:
+        start = check_cell(free, start, "start", base_free)
+    if goal is None:
+        goal = nearest_free_cell(free, (float(width), float(height)))
+    else:
+        goal = check_cell(free, goal, "goal", base_free)
+    return start, goal
+
+
+def clearance(free: np.ndarray) -> np.ndarray:
+    """(H, W) float32: each cell centre's exact Euclidean distance to the nearest obstacle cell
+    centre, cells outside the map counting as obstacles (OpenCV's distance transform, 0 on obstacles)."""
+    import cv2
+
+    padded = np.pad(np.asarray(free, dtype=np.uint8), 1, constant_values=0)
+    distance = cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    return np.ascontiguousarray(distance[1:-1, 1:-1], dtype=np.float32)
