@@ -63,9 +63,9 @@ def _func_segment_free(free: ti.types.ndarray(dtype=ti.u8, ndim=2),
         u_hi = ti.max(ua, ub)
         strip = ti.cast(ti.ceil(u_lo), ti.i32) - 1
         last_strip = ti.cast(ti.floor(u_hi), ti.i32)
+        v0 = _func_minor_at(u_lo, ua, va, ub, vb, slope)
         while strip <= last_strip and ok == 1:
             s = ti.cast(strip, ti.f32)
-            v0 = _func_minor_at(ti.max(s, u_lo), ua, va, ub, vb, slope)
             v1 = _func_minor_at(ti.min(s + 1.0, u_hi), ua, va, ub, vb, slope)
             first = ti.cast(ti.ceil(ti.min(v0, v1)), ti.i32) - 1
             last = ti.cast(ti.floor(ti.max(v0, v1)), ti.i32)
@@ -85,6 +85,9 @@ def _func_segment_free(free: ti.types.ndarray(dtype=ti.u8, ndim=2),
             if skip == 1:
                 jump = ti.max(0, ti.cast(ti.floor((room - 1.5) / arc), ti.i32) - 1)
             strip += 1 + jump
+            v0 = v1  # the next strip starts where this one ended (u = s + 1 >= u_lo)
+            if jump > 0:
+                v0 = _func_minor_at(ti.cast(strip, ti.f32), ua, va, ub, vb, slope)
     return ok
 
 

@@ -149,11 +149,11 @@ def _read_movingai(path: Path) -> np.ndarray:
         raise MapError(path, "malformed .map header: height and width must be integers") from None
     if height <= 0 or width <= 0:
         raise MapError(path, f"zero-size map ({width}x{height})")
-    rows = lines[body_start:body_start + height]
-    trailing = [row for row in lines[body_start + height:] if row.strip()]
-    if len(rows) < height or trailing:
-        found = len([r for r in lines[body_start:] if r.strip()])
-        raise MapError(path, f"malformed .map: header says {height} rows, file has {found}")
+    rows = lines[body_start:]
+    while rows and not rows[-1].strip():
+        rows.pop()
+    if len(rows) != height:
+        raise MapError(path, f"malformed .map: header says {height} rows, file has {len(rows)}")
     free = np.zeros((height, width), dtype=bool)
     for r, row in enumerate(rows):
         if len(row) != width:

@@ -189,12 +189,12 @@ def mnhs_graph(adj: np.ndarray, coords: np.ndarray, source: int, target: int, al
         raise ValueError(f"adj must be square, got {adj.shape}")
     if not (0 <= source < n and 0 <= target < n):
         raise ValueError(f"source {source} and target {target} must be vertices 0..{n - 1}")
-    coords = np.asarray(coords, dtype=np.float64)
-    h = np.hypot(*(coords - coords[target]).T).tolist()
-    finite = np.isfinite(adj)
-    np.fill_diagonal(finite, False)
-    rows = adj.tolist()
-    neighbours = [[(j, rows[i][j]) for j in np.flatnonzero(finite[i]).tolist()] for i in range(n)]
+    # Plain lists: for the EA's small graphs (N ~ 7) numpy calls would cost more than the search.
+    points = np.asarray(coords, dtype=np.float64).tolist()
+    goal = points[target]
+    h = [math.dist(p, goal) for p in points]
+    inf = math.inf
+    neighbours = [[(j, w) for j, w in enumerate(row) if w < inf and j != i] for i, row in enumerate(adj.tolist())]
     found = _search(source, target, n, neighbours.__getitem__, h.__getitem__, alpha, stop, record)
     return _result(found, np.asarray(found.path, dtype=np.int64), np.asarray(found.order, dtype=np.int64),
                    None if found.trace is None else np.asarray(found.trace, dtype=np.int64).reshape(-1, 3))

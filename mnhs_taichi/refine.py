@@ -5,9 +5,11 @@ on a grid map are lattice points. The EA lands its waypoints near those corners 
 budget, a few pixels off; this pass pulls the polyline taut like a string:
 
 1. drop every waypoint whose neighbours see each other;
-2. slide each waypoint toward the chord of its neighbours as far as line of sight allows (a batch
+2. cut each corner a-p-b into a-p1-p2-b as deep as line of sight allows, so one waypoint that
+   rounds both ends of a wall becomes two (the string can then wrap both corners);
+3. slide each waypoint toward the chord of its neighbours as far as line of sight allows (a batch
    of candidates through the kernel, the winner confirmed by the float64 reference);
-3. try each convex obstacle corner near a waypoint, offset by ``CORNER_OFFSET`` px into free space.
+4. try each convex obstacle corner near a waypoint, offset by ``CORNER_OFFSET`` px into free space.
 
 Every accepted move is checked with the float64 reference, so the result is always a valid path
 and never longer than the input. The planner runs it on the EA's final best path only.
@@ -67,6 +69,18 @@ def _slide(sight: LineOfSight, a: np.ndarray, p: np.ndarray, b: np.ndarray) -> n
     return p
 
 
+def _cut(sight: LineOfSight, a: np.ndarray, p: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """The deepest free cut of corner a-p-b: (p1, p2) on p-a and p-b, or None. The cut path is
+    shorter by the triangle inequality, and a-p1, p2-b are parts of free segments."""
+    depths = np.linspace(0.5, 0.0, _SLIDE_STEPS)[:-1]
+    p1 = p + depths[:, None] * (a - p)
+    p2 = p + depths[:, None] * (b - p)
+    for k in np.flatnonzero(sight.segments(p1, p2))[:2]:
+        if _free(sight.free, p1[k], p2[k]):
+            return np.stack([p1[k], p2[k]])
+    return None
+
+
 def _corners_near(free: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Convex obstacle corners (lattice points with one blocked cell of four) within a few px of p,
     each offset diagonally away from its blocked cell."""
@@ -112,6 +126,11 @@ def refine(sight: LineOfSight, path: np.ndarray, rounds: int = _ROUNDS) -> np.nd
     path = shortcut(free, path)
     for _ in range(rounds):
         before = path_length(path)
+        cut = [path[0]]
+        for i in range(1, len(path) - 1):
+            pair = _cut(sight, cut[-1], path[i], path[i + 1])
+            cut.extend([path[i]] if pair is None else pair)
+        path = np.asarray(cut + [path[-1]])
         for i in range(1, len(path) - 1):
             a, b = path[i - 1], path[i + 1]
             p = _slide(sight, a, path[i], b)

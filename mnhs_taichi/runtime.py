@@ -27,6 +27,20 @@ def _quiet_stdout():
         yield
 
 
+@contextlib.contextmanager
+def _quiet_stderr_fd():
+    """Taichi's C++ logger writes straight to fd 2 (e.g. "libcuda.so lib not found" while probing)."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "w") as sink:
+            os.dup2(sink.fileno(), 2)
+            yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
 def init(arch: str = "cpu", *, debug: bool = False) -> str:
     """Start Taichi on ``arch`` once; returns the backend it runs on (``x64``, ``cuda``, ...).
 
@@ -41,9 +55,13 @@ def init(arch: str = "cpu", *, debug: bool = False) -> str:
     from taichi.lang.misc import is_arch_supported
 
     wanted = {"cpu": ti.cpu, "gpu": ti.gpu, "cuda": ti.cuda, "vulkan": ti.vulkan}[arch]
-    if arch in ("cuda", "vulkan") and not is_arch_supported(wanted):
-        raise BackendError(f"--arch {arch}: no {arch.upper()} device or driver on this machine")
-    with _quiet_stdout():
+    with _quiet_stderr_fd():
+        available = {name: is_arch_supported(a) for name, a in (("cuda", ti.cuda), ("vulkan", ti.vulkan))}
+    if arch in ("cuda", "vulkan") and not available[arch]:
+        raise BackendError(f"arch {arch!r}: no {arch.upper()} device or driver on this machine")
+    if arch == "gpu" and not any(available.values()):
+        wanted = ti.cpu
+    with _quiet_stdout(), _quiet_stderr_fd():
         ti.init(arch=wanted, offline_cache=True, debug=debug, log_level=ti.ERROR)
     running = ti.lang.impl.current_cfg().arch.name
     if arch == "gpu" and running in ("x64", "arm64"):

@@ -1,0 +1,104 @@
+"""Make the example maps in this folder. Deterministic: running it again writes identical files.
+
+    python maps/generate.py            # writes maps/*.png
+
+Black (0) = obstacle, white (255) = free. All are 1000 px wide; the start is the free cell nearest
+the top-left corner and the goal the one nearest the bottom-right, as in the paper (section VI).
+"""
+
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+SIZE = 1000
+
+# Axis-aligned obstacle rectangles (x0, y0, x1, y1) px, x1/y1 exclusive. None touch each other,
+# so the exact any-angle optimum is a visibility graph over their corners.
+RECTANGLES = {
+    "no_obstacle": [],
+    "one_obstacle": [(250, 380, 700, 620)],
+    "complex_1": [(150, 100, 300, 350), (400, 250, 550, 600), (650, 500, 900, 650),
+                  (200, 650, 450, 800), (700, 150, 850, 350), (550, 800, 750, 950)],
+    "complex_2": [(100, 200, 400, 260), (480, 80, 540, 520), (250, 400, 420, 700), (600, 600, 950, 680),
+                  (700, 300, 780, 560), (150, 800, 600, 860), (820, 750, 880, 980)],
+    "switchback": [(0, 150, 900, 190), (100, 330, 1000, 370), (0, 510, 900, 550), (100, 690, 1000, 730),
+                   (0, 860, 900, 900)],
+    "far_gap": [(470, 90, 530, 1000)],
+}
+
+# The paper's figure 1(a): 1 = path, 0 = wall; 9 rows of 10 cells, scaled to 100 px a cell.
+FIGURE1 = """\
+1111111111
+1000000001
+1111111101
+1000000101
+1111110101
+1000010101
+1111010101
+1000000000
+1111111111"""
+
+
+def rectangles_map(rects) -> np.ndarray:
+    image = np.full((SIZE, SIZE), 255, dtype=np.uint8)
+    for x0, y0, x1, y1 in rects:
+        image[y0:y1, x0:x1] = 0
+    return image
+
+
+def figure1_map(cell: int = 100) -> np.ndarray:
+    grid = np.array([[int(ch) for ch in row] for row in FIGURE1.splitlines()], dtype=np.uint8)
+    return np.kron(grid * 255, np.ones((cell, cell), dtype=np.uint8))
+
+
+def maze_map(cells: int = 14, pitch: int = 70, wall: int = 20, seed: int = 7) -> np.ndarray:
+    """A perfect maze by randomised depth-first search: corridors ``pitch - wall`` px wide."""
+    rng = np.random.default_rng(seed)
+    image = np.zeros((cells * pitch + wall, cells * pitch + wall), dtype=np.uint8)
+    visited = np.zeros((cells, cells), dtype=bool)
+
+    def carve(r, c):
+        y, x = wall + r * pitch, wall + c * pitch
+        image[y:y + pitch - wall, x:x + pitch - wall] = 255
+
+    stack = [(0, 0)]
+    visited[0, 0] = True
+    carve(0, 0)
+    while stack:
+        r, c = stack[-1]
+        options = [(r + dr, c + dc) for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                   if 0 <= r + dr < cells and 0 <= c + dc < cells and not visited[r + dr, c + dc]]
+        if not options:
+            stack.pop()
+            continue
+        nr, nc = options[rng.integers(len(options))]
+        visited[nr, nc] = True
+        carve(nr, nc)
+        y0 = wall + min(r, nr) * pitch
+        x0 = wall + min(c, nc) * pitch
+        if nr != r:
+            image[y0:y0 + 2 * pitch - wall, x0:x0 + pitch - wall] = 255
+        else:
+            image[y0:y0 + pitch - wall, x0:x0 + 2 * pitch - wall] = 255
+        stack.append((nr, nc))
+    return image
+
+
+def all_maps() -> dict[str, np.ndarray]:
+    maps = {name: rectangles_map(rects) for name, rects in RECTANGLES.items()}
+    maps["figure1_maze"] = figure1_map()
+    maps["maze"] = maze_map()
+    return maps
+
+
+def main(folder: Path) -> None:
+    for name, image in all_maps().items():
+        path = folder / f"{name}.png"
+        cv2.imwrite(str(path), image)
+        print(f"{path}: {image.shape[1]}x{image.shape[0]}")
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent)

@@ -1,0 +1,62 @@
+"""The paper's figure 1: MNHS solving the 9 x 10 maze, printed as the discovery-order grid of 1(b).
+
+    python -m mnhs_taichi.figure1 [--alpha 2]
+
+Start top-left, goal bottom-right, 4-connected moves, heuristic = squared distance to the goal
+(section III-A). Each free cell shows the order in which it was discovered (00 = never); the goal's
+number is the count of nodes discovered when the search ends.
+"""
+
+import argparse
+
+import numpy as np
+
+from mnhs_taichi.mnhs import SearchResult, mnhs_grid
+
+MAZE = """\
+1 1 1 1 1 1 1 1 1 1
+1 0 0 0 0 0 0 0 0 1
+1 1 1 1 1 1 1 1 0 1
+1 0 0 0 0 0 0 1 0 1
+1 1 1 1 1 1 0 1 0 1
+1 0 0 0 0 1 0 1 0 1
+1 1 1 1 0 1 0 1 0 1
+1 0 0 0 0 0 0 0 0 0
+1 1 1 1 1 1 1 1 1 1"""
+PAPER_GOAL_NUMBER = 41
+
+
+def maze() -> np.ndarray:
+    """Figure 1(a) as a bool grid (9 rows, 10 columns), True = path."""
+    return np.array([[int(v) for v in row.split()] for row in MAZE.splitlines()], dtype=bool)
+
+
+def solve(alpha: int = 2, stop: str = "optimal") -> SearchResult:
+    free = maze()
+    return mnhs_grid(free, (0, 0), (free.shape[1] - 1, free.shape[0] - 1), alpha=alpha, connectivity=4,
+                     heuristic="squared", stop=stop)
+
+
+def discovery_grid(result: SearchResult, shape) -> np.ndarray:
+    grid = np.zeros(shape, dtype=int)
+    for number, (x, y) in enumerate(result.order, start=1):
+        grid[y, x] = number
+    return grid
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--alpha", type=int, default=2)
+    parser.add_argument("--stop", choices=("optimal", "first"), default="optimal")
+    args = parser.parse_args(argv)
+    free = maze()
+    result = solve(args.alpha, args.stop)
+    grid = discovery_grid(result, free.shape)
+    for row in grid:
+        print("\t".join(f"{v:02d}" for v in row))
+    print(f"\nalpha {args.alpha}: path cost {result.cost:g}, {result.expanded} nodes expanded, goal discovered "
+          f"as number {grid[-1, -1]} (the paper's figure 1(b): {PAPER_GOAL_NUMBER})")
+
+
+if __name__ == "__main__":
+    main()

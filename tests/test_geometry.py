@@ -1,0 +1,202 @@
+"""The float64 line-of-sight reference, robot-radius inflation and start/goal resolution."""
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import random_grid
+from mnhs_taichi.geometry import path_length, segment_blocked, segments_blocked, validate_path
+from mnhs_taichi.grid import EndpointError, clearance, inflate, resolve_endpoints
+
+
+def grid(text: str) -> np.ndarray:
+    """'#' = obstacle, '.' = free; rows top to bottom."""
+    return np.array([[ch == "." for ch in row] for row in text.split()], dtype=bool)
+
+
+DIAGONAL = grid("""
+....
+.#..
+..#.
+....
+""")  # obstacles at cells (x=1, y=1) and (x=2, y=2): they share the corner point (2, 2)
+
+
+def test_corner_of_two_diagonal_obstacles_is_blocked():
+    assert segment_blocked(DIAGONAL, (1.5, 2.5), (2.5, 1.5))     # through the shared corner (2, 2)
+    assert segment_blocked(DIAGONAL, (1.0 + 1e-9, 3.0 - 1e-9), (3.0 - 1e-9, 1.0 + 1e-9))
+    assert not segment_blocked(DIAGONAL, (0.5, 3.5), (3.5, 3.5))  # below both
+
+
+def test_diagonal_along_free_cells_touching_only_free_corners():
+    free = grid("""
+    ...
+    ...
+    ...
+    """)
+    assert not segment_blocked(free, (0.5, 0.5), (2.5, 2.5))
+    assert not segment_blocked(free, (0.2, 0.7), (2.9, 2.1))
+
+
+def test_along_an_obstacle_edge_touches_it():
+    free = grid("""
+    ....
+    .##.
+    ....
+    """)
+    assert segment_blocked(free, (0.5, 1.0), (3.5, 1.0))        # along the top edge y = 1
+    assert segment_blocked(free, (1.0, 0.5), (1.0, 2.5))        # along the left edge x = 1
+    assert not segment_blocked(free, (0.5, 0.999), (3.5, 0.999))  # 1e-3 above it
+    assert not segment_blocked(free, (0.5, 0.5), (3.5, 0.5))
+
+
+def test_along_a_grid_line_between_two_obstacle_cells():
+    free = grid("""
+    ....
+    .#..
+    .#..
+    ....
+    """)
+    # x = 2 is the right edge of the obstacle column: touching, so blocked.
+    assert segment_blocked(free, (2.0, 0.5), (2.0, 3.5))
+    # the line y = 2 between the two obstacle cells lies on both their edges.
+    assert segment_blocked(free, (0.5, 2.0), (3.5, 2.0))
+    assert not segment_blocked(free, (2.5, 0.5), (2.5, 3.5))
+
+
+def test_leaving_the_map_is_blocked():
+    free = np.ones((3, 3), dtype=bool)
+    assert segment_blocked(free, (0.5, 0.5), (3.5, 0.5))
+    assert segment_blocked(free, (0.5, 0.5), (-0.1, 2.0))
+    assert segment_blocked(free, (0.0, 1.0), (2.0, 1.0))         # starts on the border
+    assert segment_blocked(free, (0.5, 3.0), (2.5, 3.0))         # along the bottom border
+    assert not segment_blocked(free, (0.001, 0.001), (2.999, 2.999))
+
+
+def test_zero_length_segments():
+    free = grid("""
+    .#
+    ..
+    """)
+    assert not segment_blocked(free, (0.5, 0.5), (0.5, 0.5))
+    assert segment_blocked(free, (1.5, 0.5), (1.5, 0.5))
+    assert segment_blocked(free, (1.0, 1.0), (1.0, 1.0))         # a lattice point touching the obstacle
+    assert not segment_blocked(free, (0.5, 1.5), (0.5, 1.5))
+
+
+def test_steep_and_shallow_segments_are_symmetric():
+    rng = np.random.default_rng(3)
+    free = random_grid(rng, (30, 30), 0.2)
+    a = rng.uniform(0, 30, (400, 2))
+    b = rng.uniform(0, 30, (400, 2))
+    forward = segments_blocked(free, a, b)
+    np.testing.assert_array_equal(forward, segments_blocked(free, b, a))
+    np.testing.assert_array_equal(forward, segments_blocked(free.T, a[:, ::-1], b[:, ::-1]))
+
+
+def test_reference_agrees_with_dense_sampling_away_from_the_eps_band():
+    """An independent check: dense sampling plus a distance test to every obstacle square."""
+    rng = np.random.default_rng(11)
+    free = random_grid(rng, (12, 12), 0.25)
+    rows, cols = np.nonzero(~free)
+    lo = np.stack([cols, rows], 1).astype(float)
+    checked = 0
+    for _ in range(400):
+        a, b = rng.uniform(0.05, 11.95, (2, 2))
+        t = np.linspace(0, 1, 4000)[:, None]
+        samples = a + t * (b - a)
+        gap = np.maximum(np.maximum(lo[None] - samples[:, None], samples[:, None] - (lo[None] + 1)), 0)
+        distance = np.hypot(gap[..., 0], gap[..., 1]).min() if len(lo) else np.inf
+        if distance > 0.01:
+            assert not segment_blocked(free, a, b)
+            checked += 1
+        inside = ((samples[:, None] > lo[None] + 0.01) & (samples[:, None] < lo[None] + 0.99)).all(-1).any()
+        if inside:
+            assert segment_blocked(free, a, b)
+            checked += 1
+    assert checked > 300
+
+
+def test_validate_path_and_length():
+    free = grid("""
+    ...
+    .#.
+    ...
+    """)
+    around = np.array([[0.5, 0.5], [2.5, 0.5], [2.5, 2.5]])
+    assert validate_path(free, around)
+    assert math.isclose(path_length(around), 4.0)
+    assert not validate_path(free, np.array([[0.5, 0.5], [2.5, 2.5]]))
+    assert validate_path(free, np.array([[0.5, 0.5]]))
+    assert not validate_path(free, np.zeros((0, 2)))
+
+
+def brute_inflate(free: np.ndarray, radius: float) -> np.ndarray:
+    """A cell stays free when every obstacle cell centre, the outside's included, is > r + 0.5 away."""
+    height, width = free.shape
+    pad = int(math.ceil(radius)) + 2
+    big = np.pad(free, pad, constant_values=False)
+    ys, xs = np.nonzero(~big)
+    out = np.zeros_like(free)
+    for y in range(height):
+        for x in range(width):
+            if free[y, x]:
+                d = np.hypot(xs - (x + pad), ys - (y + pad)).min()
+                out[y, x] = d > radius + 0.5
+    return out
+
+
+@pytest.mark.parametrize("radius", [0.5, 1.0, 1.5, 2.3, 4.0])
+def test_inflate_matches_brute_force(radius):
+    rng = np.random.default_rng(int(radius * 10))
+    for _ in range(3):
+        free = random_grid(rng, (17, 23), 0.08)
+        np.testing.assert_array_equal(inflate(free, radius), brute_inflate(free, radius))
+
+
+def test_inflate_zero_is_identity_and_negative_is_refused():
+    free = random_grid(np.random.default_rng(0), (9, 9), 0.3)
+    np.testing.assert_array_equal(inflate(free, 0), free)
+    with pytest.raises(ValueError):
+        inflate(free, -1)
+
+
+def test_clearance_is_distance_to_nearest_obstacle_centre():
+    free = random_grid(np.random.default_rng(5), (11, 13), 0.1)
+    c = clearance(free)
+    big = np.pad(free, 1, constant_values=False)
+    ys, xs = np.nonzero(~big)
+    for y, x in zip(*np.nonzero(free)):
+        assert abs(c[y, x] - np.hypot(xs - (x + 1), ys - (y + 1)).min()) < 1e-4
+
+
+def test_default_endpoints_are_nearest_free_cells_to_the_corners():
+    free = np.ones((10, 12), dtype=bool)
+    free[:3, :3] = False
+    free[-2:, -4:] = False
+    start, goal = resolve_endpoints(free)
+    rows, cols = np.nonzero(free)
+    d_start = np.hypot(cols + 0.5, rows + 0.5)
+    d_goal = np.hypot(cols + 0.5 - 12, rows + 0.5 - 10)
+    assert math.isclose(np.hypot(start[0] + 0.5, start[1] + 0.5), d_start.min())
+    assert math.isclose(np.hypot(goal[0] + 0.5 - 12, goal[1] + 0.5 - 10), d_goal.min())
+    assert free[start[1], start[0]] and free[goal[1], goal[0]]
+
+
+@pytest.mark.parametrize("cell, message", [((12, 0), "off the map"), ((-1, 3), "off the map"),
+                                           ((0, 0), "inside an obstacle")])
+def test_explicit_endpoints_are_checked(cell, message):
+    free = np.ones((10, 12), dtype=bool)
+    free[0, 0] = False
+    with pytest.raises(EndpointError, match=message):
+        resolve_endpoints(free, start=cell)
+    with pytest.raises(EndpointError, match=message):
+        resolve_endpoints(free, goal=cell)
+
+
+def test_endpoint_inside_the_robot_radius_says_so():
+    free = np.ones((10, 10), dtype=bool)
+    free[5, 5] = False
+    with pytest.raises(EndpointError, match="within the robot radius"):
+        resolve_endpoints(inflate(free, 2), start=(5, 4), base_free=free)

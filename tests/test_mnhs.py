@@ -1,0 +1,179 @@
+"""MNHS against an independent Dijkstra, the Moving AI optima and the paper's figure 1."""
+
+import heapq
+import math
+
+import numpy as np
+import pytest
+
+from conftest import movingai_tolerance, random_grid, read_scenarios
+from mnhs_taichi import figure1
+from mnhs_taichi.maps import load_map
+from mnhs_taichi.mnhs import SearchStatus, mnhs_graph, mnhs_grid
+
+
+def dijkstra(adj: np.ndarray, source: int) -> np.ndarray:
+    n = len(adj)
+    best = np.full(n, np.inf)
+    best[source] = 0.0
+    heap = [(0.0, source)]
+    while heap:
+        d, i = heapq.heappop(heap)
+        if d > best[i]:
+            continue
+        for j in range(n):
+            w = adj[i, j]
+            if j != i and np.isfinite(w) and d + w < best[j]:
+                best[j] = d + w
+                heapq.heappush(heap, (best[j], j))
+    return best
+
+
+def random_graph(rng, directed=False):
+    """Points in a square; edges weighted at least their Euclidean length (admissible heuristic)."""
+    n = int(rng.integers(2, 16))
+    coords = rng.uniform(0, 100, (n, 2))
+    euclid = np.hypot(*(coords[:, None] - coords[None]).transpose(2, 0, 1))
+    weights = euclid * rng.choice([1.0, 1.0, rng.uniform(1, 3)], size=(n, n))
+    adj = np.where(rng.random((n, n)) < rng.uniform(0.1, 0.7), weights, np.inf)
+    if not directed:
+        adj = np.minimum(adj, adj.T)
+    np.fill_diagonal(adj, 0.0)
+    return adj, coords
+
+
+def path_cost(adj, path) -> float:
+    return float(sum(adj[a, b] for a, b in zip(path[:-1], path[1:])))
+
+
+@pytest.mark.parametrize("alpha", [1, 2, 3, 5])
+@pytest.mark.parametrize("directed", [False, True])
+def test_graph_costs_equal_dijkstra(alpha, directed):
+    rng = np.random.default_rng(alpha * 10 + directed)
+    unreachable = 0
+    for _ in range(150):
+        adj, coords = random_graph(rng, directed)
+        target = len(adj) - 1
+        expected = dijkstra(adj, 0)[target]
+        result = mnhs_graph(adj, coords, 0, target, alpha=alpha)
+        if math.isinf(expected):
+            unreachable += 1
+            assert result.status is SearchStatus.NO_PATH and math.isinf(result.cost) and len(result.path) == 0
+        else:
+            assert result.found and math.isclose(result.cost, expected, rel_tol=1e-12, abs_tol=1e-9)
+            assert result.path[0] == 0 and result.path[-1] == target
+            assert math.isclose(path_cost(adj, result.path), result.cost, rel_tol=1e-12, abs_tol=1e-9)
+    assert 5 < unreachable < 140
+
+
+@pytest.mark.parametrize("alpha", [2, 3, 5])
+def test_stop_first_gives_a_valid_path_never_shorter_than_optimal(alpha):
+    rng = np.random.default_rng(99 + alpha)
+    longer = 0
+    for _ in range(200):
+        adj, coords = random_graph(rng)
+        best = dijkstra(adj, 0)[-1]
+        result = mnhs_graph(adj, coords, 0, len(adj) - 1, alpha=alpha, stop="first")
+        if math.isinf(best):
+            assert not result.found
+            continue
+        assert result.found
+        assert math.isclose(path_cost(adj, result.path), result.cost, rel_tol=1e-12)
+        assert result.cost >= best - 1e-9
+        longer += result.cost > best + 1e-9
+    assert longer > 0, "the literal step-6 stop should sometimes return a longer path"
+
+
+def test_discovery_order_starts_at_the_source_and_is_unique():
+    rng = np.random.default_rng(5)
+    adj, coords = random_graph(rng)
+    result = mnhs_graph(adj, coords, 0, len(adj) - 1, alpha=3)
+    assert result.order[0] == 0
+    assert len(set(result.order.tolist())) == len(result.order)
+
+
+def test_figure1_maze_cost_17_and_order_grid():
+    result = figure1.solve(alpha=2)
+    assert result.found and result.cost == 17
+    grid = figure1.discovery_grid(result, figure1.maze().shape)
+    assert grid[0, 0] == 1 and grid[-1, -1] > 0
+    assert sorted(grid[grid > 0].tolist()) == list(range(1, len(result.order) + 1))
+    assert (grid[~figure1.maze()] == 0).all()
+    # Every path cell is 4-adjacent to the next and free.
+    cells = result.path
+    assert (np.abs(np.diff(cells, axis=0)).sum(axis=1) == 1).all()
+    assert figure1.maze()[cells[:, 1], cells[:, 0]].all()
+    for alpha in (1, 3):
+        assert figure1.solve(alpha=alpha).cost == 17
+
+
+def test_grid_unreachable_goal_and_bad_arguments():
+    free = np.ones((5, 7), dtype=bool)
+    free[:, 3] = False
+    result = mnhs_grid(free, (0, 0), (6, 4))
+    assert result.status is SearchStatus.NO_PATH and math.isinf(result.cost) and result.path.shape == (0, 2)
+    with pytest.raises(ValueError, match="not a free cell"):
+        mnhs_grid(free, (3, 0), (6, 4))
+    with pytest.raises(ValueError, match="alpha"):
+        mnhs_grid(free, (0, 0), (2, 4), alpha=0)
+    with pytest.raises(ValueError, match="connectivity"):
+        mnhs_grid(free, (0, 0), (2, 4), connectivity=6)
+
+
+def octile_dijkstra(free: np.ndarray, start, goal) -> float:
+    """Independent reference: Dijkstra on the 8-connected grid, no corner cutting."""
+    height, width = free.shape
+    best = {start: 0.0}
+    heap = [(0.0, start)]
+    while heap:
+        d, (x, y) = heapq.heappop(heap)
+        if (x, y) == goal:
+            return d
+        if d > best[(x, y)]:
+            continue
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                nx, ny = x + dx, y + dy
+                if (dx or dy) and 0 <= nx < width and 0 <= ny < height and free[ny, nx]:
+                    if dx and dy and not (free[y, nx] and free[ny, x]):
+                        continue
+                    nd = d + (math.sqrt(2) if dx and dy else 1.0)
+                    if nd < best.get((nx, ny), math.inf):
+                        best[(nx, ny)] = nd
+                        heapq.heappush(heap, (nd, (nx, ny)))
+    return math.inf
+
+
+@pytest.mark.parametrize("alpha", [1, 2, 3])
+def test_grid_costs_equal_dijkstra_on_noise_maps(alpha):
+    rng = np.random.default_rng(alpha)
+    for _ in range(25):
+        free = random_grid(rng, (int(rng.integers(3, 25)), int(rng.integers(3, 25))), rng.uniform(0, 0.4))
+        cells = np.stack(np.nonzero(free)[::-1], axis=1)
+        if len(cells) < 2:
+            continue
+        start, goal = (tuple(int(v) for v in cells[k]) for k in rng.integers(0, len(cells), 2))
+        expected = octile_dijkstra(free, start, goal)
+        result = mnhs_grid(free, start, goal, alpha=alpha)
+        assert result.cost == pytest.approx(expected, abs=1e-9) if math.isfinite(expected) else not result.found
+        four = mnhs_grid(free, start, goal, alpha=alpha, connectivity=4)
+        assert four.cost >= result.cost - 1e-9
+
+
+MOVINGAI_MAPS = ["den312d", "Berlin_0_256", "maze512-1-0", "maze512-4-0", "random512-10-0",
+                 "random512-25-0", "8room_000", "32room_000"]
+
+
+@pytest.mark.parametrize("name", MOVINGAI_MAPS)
+def test_grid_costs_equal_the_published_moving_ai_optima(movingai, name):
+    grid = load_map(movingai / f"{name}.map").free
+    problems = read_scenarios(movingai / f"{name}.map.scen")
+    rng = np.random.default_rng(len(name))
+    picks = sorted(set(rng.choice(len(problems), 4, replace=False).tolist()) | {len(problems) - 1})
+    for k in picks:
+        p = problems[k]
+        result = mnhs_grid(grid, p["start"], p["goal"], alpha=1)
+        assert abs(result.cost - p["optimal"]) <= movingai_tolerance(p["optimal"]), (name, k)
+    p = problems[picks[len(picks) // 2]]
+    two = mnhs_grid(grid, p["start"], p["goal"], alpha=2)
+    assert abs(two.cost - p["optimal"]) <= movingai_tolerance(p["optimal"])
