@@ -168,6 +168,7 @@ def summary(grid_map, result, arch: str, out: Path) -> str:
                      f"{beta}, alpha {config.alpha}")
     elif result.search is not None:
         lines.append(f"search     grid MNHS, alpha {config.alpha}: {result.search.expanded} cells expanded")
+    lines.extend(f"note       {note}" for note in result.notes)
     lines.append(f"time       {timings['total']:.2f} s ({stages})")
     lines.append(f"recording  {out}")
     return "\n".join(lines)

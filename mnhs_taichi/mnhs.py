@@ -193,11 +193,25 @@ def mnhs_graph(adj: np.ndarray, coords: np.ndarray, source: int, target: int, al
     points = np.asarray(coords, dtype=np.float64).tolist()
     goal = points[target]
     h = [math.dist(p, goal) for p in points]
-    inf = math.inf
-    neighbours = [[(j, w) for j, w in enumerate(row) if w < inf and j != i] for i, row in enumerate(adj.tolist())]
+    neighbours = _neighbour_lists(adj)
     found = _search(source, target, n, neighbours.__getitem__, h.__getitem__, alpha, stop, record)
     return _result(found, np.asarray(found.path, dtype=np.int64), np.asarray(found.order, dtype=np.int64),
                    None if found.trace is None else np.asarray(found.trace, dtype=np.int64).reshape(-1, 3))
+
+
+def _neighbour_lists(adj: np.ndarray) -> list[list[tuple[int, float]]]:
+    """(j, weight) lists of the finite off-diagonal entries of each row of ``adj`` (N, N)."""
+    n = len(adj)
+    if n <= 24:
+        inf = math.inf
+        return [[(j, w) for j, w in enumerate(row) if w < inf and j != i] for i, row in enumerate(adj.tolist())]
+    # Large, mostly blocked graphs (beta grown on a maze): pay per edge, not per matrix entry.
+    finite = np.isfinite(adj)
+    np.fill_diagonal(finite, False)
+    rows, cols = np.nonzero(finite)
+    pairs = list(zip(cols.tolist(), adj[rows, cols].tolist()))
+    bounds = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=n))]).tolist()
+    return [pairs[bounds[i]:bounds[i + 1]] for i in range(n)]
 
 
 def _result(found: _Search, path: np.ndarray, order: np.ndarray, trace) -> SearchResult:

@@ -69,6 +69,7 @@ class PlannerConfig:
     planner: str = "ea"
     seed_fraction: float = 0.2
     grow_beta: bool = True
+    beta_max: int = 64
     refine: bool = True
 
     def __post_init__(self):
@@ -96,6 +97,7 @@ def validate_config(values: dict) -> list[str]:
     integer("beta", 1)
     pop_ok = integer("population", 2)
     integer("generations", 1)
+    integer("beta_max", 1)
     if integer("elite", 0) and pop_ok and values["elite"] >= values["population"]:
         out.append(f"elite must be in [0, population) = [0, {values['population']}), got {values['elite']}")
     fraction("crossover")
@@ -186,36 +188,32 @@ def _graph_points(population: np.ndarray, frame: ea.Frame, source, target) -> np
     return np.concatenate([ends[0], frame.to_map(population), ends[1]], axis=1).astype(np.float32)
 
 
-def _feasibility(adj: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per individual: is the goal reachable, and the source-side to goal-side gap (px) if not."""
-    count, n = adj.shape[:2]
-    reach = np.isfinite(adj).astype(np.float32)
-    for _ in range(max(1, math.ceil(math.log2(n)))):
-        reach = np.minimum(reach + reach @ reach, 1.0)
-    from_source = reach[:, 0, :] > 0
-    to_goal = reach[:, :, n - 1] > 0
-    feasible = from_source[:, n - 1]
-    p = points.astype(np.float64)
-    distance = np.hypot(p[:, :, None, 0] - p[:, None, :, 0], p[:, :, None, 1] - p[:, None, :, 1])
-    pair = from_source[:, :, None] & to_goal[:, None, :]
-    gap = np.where(pair, distance, np.inf).min(axis=(1, 2))
-    return feasible, np.where(feasible, 0.0, gap)
-
-
 class _Scorer:
-    """MNHS on each individual's graph, with results remembered by graph (elites recur)."""
+    """MNHS on each individual's graph: (length, vertex path, gap), remembered by the points.
+
+    A failed search has discovered exactly the vertices reachable from the source; one more search
+    on the reversed graph finds those that reach the goal. The gap is the shortest distance between
+    the two sets (px), 0 when the individual is feasible.
+    """
 
     def __init__(self, alpha: int, stop: str):
         self.alpha, self.stop = alpha, stop
-        self.memo: dict[bytes, tuple[float, np.ndarray]] = {}
+        self.memo: dict[bytes, tuple[float, np.ndarray, float]] = {}
 
-    def __call__(self, adj: np.ndarray, points: np.ndarray) -> tuple[float, np.ndarray]:
-        key = adj.tobytes() + points.tobytes()
+    def __call__(self, adj: np.ndarray, points: np.ndarray) -> tuple[float, np.ndarray, float]:
+        # On one map the graph is a function of the points, so they are an exact (and small) key.
+        key = points.tobytes()
         hit = self.memo.get(key)
         if hit is None:
-            found = mnhs_graph(adj, points, 0, len(adj) - 1, alpha=self.alpha, stop=self.stop)
-            hit = (found.cost, found.path)
-            if len(self.memo) > 50_000:
+            goal = len(adj) - 1
+            found = mnhs_graph(adj, points, 0, goal, alpha=self.alpha, stop=self.stop)
+            gap = 0.0
+            if not found.found:
+                back = mnhs_graph(adj.T, points, goal, 0, alpha=self.alpha, stop=self.stop)
+                near, far = points[found.order].astype(np.float64), points[back.order].astype(np.float64)
+                gap = float(np.min(np.hypot(*(near[:, None] - far[None]).transpose(2, 0, 1))))
+            hit = (found.cost, found.path, gap)
+            if len(self.memo) > 20_000:
                 self.memo.clear()
             self.memo[key] = hit
         return hit
@@ -247,12 +245,17 @@ def plan(m: GridMap, start=None, goal=None, config: PlannerConfig = PlannerConfi
     sight = LineOfSight(free)
     timings["prepare"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    seeded = seed_path(sight, source, target, config.alpha) if config.seed_fraction > 0 else None
+    seeded = seed_path(sight, source, target) if config.seed_fraction > 0 else None
     timings["seed"] = time.perf_counter() - t0
     beta = config.beta
     if seeded is not None and config.grow_beta and len(seeded.waypoints) > beta:
-        beta = int(math.ceil(1.25 * len(seeded.waypoints)))
-        notes.append(f"beta grown from {config.beta} to {beta} to fit the seed path's waypoints")
+        turns = len(seeded.waypoints)
+        beta = max(config.beta, min(int(math.ceil(1.25 * turns)), config.beta_max))
+        if beta != config.beta:
+            notes.append(f"beta grown from {config.beta} to {beta} to fit the seed path's {turns} waypoints")
+        if turns > beta:
+            notes.append(f"the route needs {turns} waypoints, more than beta_max = {config.beta_max}: the EA "
+                         "cannot hold it, so the seed path, refined, is the fallback")
     frame = ea.Frame.between(source, target, (m.width, m.height))
     population = ea.random_population(frame, config.population, beta, rng)
     if seeded is not None:
@@ -274,11 +277,12 @@ def plan(m: GridMap, start=None, goal=None, config: PlannerConfig = PlannerConfi
         if config.monotone:
             adj = np.where(np.triu(np.ones(adj.shape[1:], dtype=bool)), adj, np.inf)
         t1 = time.perf_counter()
-        feasible, gap = _feasibility(adj, points)
         lengths = np.full(config.population, np.inf)
+        gap = np.zeros(config.population)
         paths: dict[int, np.ndarray] = {}
-        for p in np.flatnonzero(feasible):
-            lengths[p], paths[p] = scorer(adj[p], points[p])
+        for p in range(config.population):
+            lengths[p], paths[p], gap[p] = scorer(adj[p], points[p])
+        feasible = np.isfinite(lengths)
         t2 = time.perf_counter()
         order = np.lexsort((np.where(feasible, lengths, gap), ~feasible))
         best = order[0]
@@ -289,7 +293,8 @@ def plan(m: GridMap, start=None, goal=None, config: PlannerConfig = PlannerConfi
                                   float(lengths[feasible].mean()) if feasible.any() else math.nan,
                                   share, t1 - t0, t2 - t1, 0.0)
         if recorder is not None:
-            _notify(recorder, "on_generation", _snapshot(record, points, best, adj[best], paths.get(best)))
+            _notify(recorder, "on_generation", _snapshot(record, points, best, adj[best],
+                                                          paths[best] if feasible[best] else None))
         t3 = time.perf_counter()
         if should_stop is not None and should_stop():
             history.append(record)
@@ -304,7 +309,8 @@ def plan(m: GridMap, start=None, goal=None, config: PlannerConfig = PlannerConfi
         timings["mnhs"] += t2 - t1
         timings["ea"] += t_ea
 
-    candidates = [] if best_path is None else [best_path]
+    # The EA's best path first (its length is reported as the EA's), then the seed path as a fallback.
+    candidates = [np.zeros((0, 2)) if best_path is None else best_path]
     if seeded is not None:
         candidates.append(seeded.points)
     path, ea_length = _final_path(sight, candidates, config.refine, timings)
@@ -356,26 +362,32 @@ def _snapshot(record: GenerationRecord, points: np.ndarray, best: int, adj: np.n
 
 
 def _final_path(sight, candidates: list[np.ndarray], refine: bool, timings: dict):
-    """The first candidate that passes the float64 check (refined when asked), and its EA length."""
+    """The shortest candidate that passes the float64 check (each refined when asked), and the EA's
+    own length (candidate 0). A candidate that fails the check is dropped, never repaired."""
     from mnhs_taichi.refine import refine as tighten
 
     free = sight.free
+    best, ea_length = None, math.nan
     for k, path in enumerate(candidates):
         t0 = time.perf_counter()
         valid = validate_path(free, path)
         timings["validate"] += time.perf_counter() - t0
         if not valid:
             continue
-        ea_length = path_length(path) if k == 0 else math.nan
+        if k == 0:
+            ea_length = path_length(path)
         if refine:
             t0 = time.perf_counter()
             path = tighten(sight, path)
             timings["refine"] += time.perf_counter() - t0
             t0 = time.perf_counter()
-            assert validate_path(free, path), "refine() must keep the path free"
+            valid = validate_path(free, path)
             timings["validate"] += time.perf_counter() - t0
-        return path, ea_length
-    return None, math.nan
+            if not valid:
+                raise AssertionError("refine() returned a path that fails the float64 check")
+        if best is None or path_length(path) < path_length(best):
+            best = path
+    return best, ea_length
 
 
 def _plan_grid(m: GridMap, free, start, goal, config: PlannerConfig, seed: int, recorder, t_begin) -> PlanResult:

@@ -2,17 +2,19 @@
 
 A shortest collision-free path around polygonal obstacles bends only at their convex corners, which
 on a grid map are lattice points. The EA lands its waypoints near those corners but, with a finite
-budget, a few pixels off; this pass pulls the polyline taut like a string:
+budget, a few pixels off; this pass pulls the polyline taut like a string. Each round:
 
-1. drop every waypoint whose neighbours see each other;
-2. cut each corner a-p-b into a-p1-p2-b as deep as line of sight allows, so one waypoint that
-   rounds both ends of a wall becomes two (the string can then wrap both corners);
-3. slide each waypoint toward the chord of its neighbours as far as line of sight allows (a batch
-   of candidates through the kernel, the winner confirmed by the float64 reference);
-4. try each convex obstacle corner near a waypoint, offset by ``CORNER_OFFSET`` px into free space.
+1. shortcut: join each waypoint to the farthest later one in line of sight;
+2. cut every corner a-p-b into a-p1-p2-b as deep as line of sight allows (p1, p2 at most halfway
+   to a and b, so cuts of neighbouring corners never cross): one waypoint that rounds both ends of
+   a wall becomes two, and the string can wrap both corners;
+3. slide waypoints toward the chord of their neighbours as far as line of sight allows;
+4. move waypoints onto a nearby convex obstacle corner, offset ``CORNER_OFFSET`` px into free space,
+   when that is shorter.
 
-Every accepted move is checked with the float64 reference, so the result is always a valid path
-and never longer than the input. The planner runs it on the EA's final best path only.
+Steps 3 and 4 treat odd and even waypoints in turn, so each moves with its neighbours fixed. All
+candidates of a step go to the kernel in one batch; every accepted move is then confirmed with the
+float64 reference, so the result is a valid path and never longer than the input.
 """
 
 import numpy as np
@@ -21,64 +23,77 @@ from mnhs_taichi.geometry import path_length, segment_blocked
 from mnhs_taichi.visibility import LineOfSight
 
 CORNER_OFFSET = 2e-3
-_SLIDE_STEPS = 48
+_STEPS = 48
 _CORNER_RADIUS = 3
 _ROUNDS = 12
+_TRIES = 3
 
 
 def _free(free, a, b) -> bool:
     return not segment_blocked(free, a, b)
 
 
-def shortcut(free: np.ndarray, path: np.ndarray) -> np.ndarray:
-    """Drop waypoints that the path can skip (exact check), keeping the ends."""
-    kept = [path[0]]
+def shortcut(sight: LineOfSight, path: np.ndarray) -> np.ndarray:
+    """Drop the waypoints the path can skip, keeping the ends; the kernel proposes, float64 confirms."""
+    kept = [0]
     i = 0
     while i < len(path) - 1:
-        j = len(path) - 1
-        while j > i + 1 and not _free(free, path[i], path[j]):
-            j -= 1
-        kept.append(path[j])
+        later = np.arange(i + 2, len(path))
+        j = i + 1  # consecutive waypoints of a valid path see each other
+        if len(later):
+            visible = later[sight.segments(np.repeat(path[i][None], len(later), 0), path[later])]
+            for k in visible[::-1][:_TRIES]:
+                if _free(sight.free, path[i], path[k]):
+                    j = int(k)
+                    break
+        kept.append(j)
         i = j
-    return np.asarray(kept)
+    return path[kept]
 
 
-def _slide(sight: LineOfSight, a: np.ndarray, p: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Move p toward its nearest point on chord a-b as far as both segments stay free."""
-    free = sight.free
-    ab = b - a
-    t = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-300), 0.0, 1.0)
-    target = a + t * ab
-    lo, hi = 0.0, 1.0
-    for _ in range(2):
-        steps = np.linspace(hi, lo, _SLIDE_STEPS)
-        q = p + steps[:, None] * (target - p)
-        ok = sight.segments(np.repeat(a[None], len(q), 0), q) & sight.segments(q, np.repeat(b[None], len(q), 0))
-        hits = np.flatnonzero(ok)
-        if len(hits) == 0:
-            break
-        first = hits[0]
-        lo = steps[first]
-        if first == 0:
-            break
-        hi = steps[first - 1]
-    for s in (lo, lo * 0.5, 0.0):
-        q = p + s * (target - p)
-        if s == 0.0 or (_free(free, a, q) and _free(free, q, b)):
-            return q
-    return p
-
-
-def _cut(sight: LineOfSight, a: np.ndarray, p: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    """The deepest free cut of corner a-p-b: (p1, p2) on p-a and p-b, or None. The cut path is
-    shorter by the triangle inequality, and a-p1, p2-b are parts of free segments."""
-    depths = np.linspace(0.5, 0.0, _SLIDE_STEPS)[:-1]
-    p1 = p + depths[:, None] * (a - p)
-    p2 = p + depths[:, None] * (b - p)
-    for k in np.flatnonzero(sight.segments(p1, p2))[:2]:
-        if _free(sight.free, p1[k], p2[k]):
-            return np.stack([p1[k], p2[k]])
+def _first_confirmed(free, ok: np.ndarray, candidates: np.ndarray, check) -> np.ndarray | None:
+    """The first kernel-approved candidate that the float64 check also accepts."""
+    for k in np.flatnonzero(ok)[:_TRIES]:
+        if check(candidates[k]):
+            return candidates[k]
     return None
+
+
+def _cut_all(sight: LineOfSight, path: np.ndarray) -> np.ndarray:
+    inner = np.arange(1, len(path) - 1)
+    if len(inner) == 0:
+        return path
+    depths = np.linspace(0.5, 0.0, _STEPS)[:-1]
+    a, p, b = path[inner - 1], path[inner], path[inner + 1]
+    p1 = p[:, None] + depths[None, :, None] * (a - p)[:, None]
+    p2 = p[:, None] + depths[None, :, None] * (b - p)[:, None]
+    ok = sight.segments(p1.reshape(-1, 2), p2.reshape(-1, 2)).reshape(len(inner), -1)
+    out = [path[0]]
+    for n in range(len(inner)):
+        pair = np.stack([p1[n], p2[n]], axis=1)  # (steps, 2, 2)
+        cut = _first_confirmed(sight.free, ok[n], pair, lambda q: _free(sight.free, q[0], q[1]))
+        out.extend([p[n]] if cut is None else cut)
+    out.append(path[-1])
+    return np.asarray(out)
+
+
+def _slide_all(sight: LineOfSight, path: np.ndarray, inner: np.ndarray) -> None:
+    """Move path[i] (i in ``inner``, none adjacent) toward its neighbours' chord, in place."""
+    steps = np.linspace(1.0, 0.0, _STEPS)[:-1]
+    a, p, b = path[inner - 1], path[inner], path[inner + 1]
+    ab = b - a
+    t = np.clip(np.sum((p - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-300), 0.0, 1.0)
+    target = a + t[:, None] * ab
+    q = p[:, None] + steps[None, :, None] * (target - p)[:, None]
+    flat = q.reshape(-1, 2)
+    ends_a = np.repeat(a, len(steps), axis=0)
+    ends_b = np.repeat(b, len(steps), axis=0)
+    ok = (sight.segments(ends_a, flat) & sight.segments(flat, ends_b)).reshape(len(inner), -1)
+    for n, i in enumerate(inner):
+        moved = _first_confirmed(sight.free, ok[n], q[n],
+                                 lambda c: _free(sight.free, a[n], c) and _free(sight.free, c, b[n]))
+        if moved is not None:
+            path[i] = moved
 
 
 def _corners_near(free: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -100,42 +115,47 @@ def _corners_near(free: np.ndarray, p: np.ndarray) -> np.ndarray:
     return points[convex]
 
 
-def _snap(free: np.ndarray, a: np.ndarray, p: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The nearby offset corner that shortens a-p-b most while staying free, else p."""
-    best, best_len = p, np.hypot(*(p - a)) + np.hypot(*(b - p))
-    candidates = _corners_near(free, p)
-    if len(candidates) == 0:
-        return p
-    lengths = np.hypot(*(candidates - a).T) + np.hypot(*(b - candidates).T)
-    for k in np.argsort(lengths):
-        if lengths[k] >= best_len - 1e-12:
-            break
-        q = candidates[k]
-        if _free(free, a, q) and _free(free, q, b):
-            return q
-    return best
+def _snap_all(sight: LineOfSight, path: np.ndarray, inner: np.ndarray) -> None:
+    """Move path[i] onto the nearby offset corner that shortens a-p-b most, in place."""
+    owners, candidates = [], []
+    for n, i in enumerate(inner):
+        corners = _corners_near(sight.free, path[i])
+        a, b = path[i - 1], path[i + 1]
+        current = np.hypot(*(path[i] - a)) + np.hypot(*(b - path[i]))
+        lengths = np.hypot(*(corners - a).T) + np.hypot(*(b - corners).T)
+        better = corners[np.argsort(lengths)][np.sort(lengths) < current - 1e-12]
+        owners.extend([n] * len(better))
+        candidates.extend(better)
+    if not candidates:
+        return
+    owners = np.asarray(owners)
+    q = np.asarray(candidates)
+    a, b = path[inner[owners] - 1], path[inner[owners] + 1]
+    ok = sight.segments(a, q) & sight.segments(q, b)
+    for n, i in enumerate(inner):
+        mine = owners == n
+        moved = _first_confirmed(sight.free, ok[mine], q[mine],
+                                 lambda c: _free(sight.free, path[i - 1], c) and _free(sight.free, c, path[i + 1]))
+        if moved is not None:
+            path[i] = moved
 
 
 def refine(sight: LineOfSight, path: np.ndarray, rounds: int = _ROUNDS) -> np.ndarray:
     """A taut version of the free polyline ``path`` (K, 2) px on ``sight.free``: same ends, never
     longer, still free by the float64 reference."""
-    free = sight.free
     path = np.asarray(path, dtype=np.float64)
     if len(path) <= 2:
         return path
-    path = shortcut(free, path)
+    path = shortcut(sight, path)
     for _ in range(rounds):
         before = path_length(path)
-        cut = [path[0]]
-        for i in range(1, len(path) - 1):
-            pair = _cut(sight, cut[-1], path[i], path[i + 1])
-            cut.extend([path[i]] if pair is None else pair)
-        path = np.asarray(cut + [path[-1]])
-        for i in range(1, len(path) - 1):
-            a, b = path[i - 1], path[i + 1]
-            p = _slide(sight, a, path[i], b)
-            path[i] = _snap(free, a, p, b)
-        path = shortcut(free, path)
+        path = _cut_all(sight, path)
+        for parity in (1, 2):
+            inner = np.arange(parity, len(path) - 1, 2)
+            if len(inner):
+                _slide_all(sight, path, inner)
+                _snap_all(sight, path, inner)
+        path = shortcut(sight, path)
         if before - path_length(path) < 1e-9 * max(before, 1.0):
             break
     return path

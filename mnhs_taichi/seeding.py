@@ -73,8 +73,11 @@ def string_pull(sight: LineOfSight, points: np.ndarray) -> np.ndarray:
     return points[kept]
 
 
-def seed_path(sight: LineOfSight, start: np.ndarray, goal: np.ndarray, alpha: int = 2) -> SeedPath | None:
-    """A string-pulled free path start -> goal (px) on ``sight.free``, or None when the goal is unreachable."""
+def seed_path(sight: LineOfSight, start: np.ndarray, goal: np.ndarray, alpha: int = 1) -> SeedPath | None:
+    """A string-pulled free path start -> goal (px) on ``sight.free``, or None when the goal is unreachable.
+
+    One neuron by default (A*): the seed needs only a route, and every extra neuron multiplies the
+    cells a grid search expands (``benchmarks/mnhs.py`` measures by how much)."""
     free = sight.free
     factor = max(1, int(np.ceil(max(free.shape) / COARSE_CELLS)))
     expanded = 0

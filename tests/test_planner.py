@@ -1,0 +1,175 @@
+"""The fused planner: quality against the exact optimum, hard maps, reproducibility, the observer."""
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import read_scenarios
+from maps_fixture import paper_map
+from mnhs_taichi import GridMap, PlannerConfig, PlanStatus, load_map, plan
+from mnhs_taichi.geometry import path_length, validate_path
+from mnhs_taichi.grid import EndpointError, cell_centre, inflate
+from mnhs_taichi.optimum import any_angle_optimum
+from mnhs_taichi.planner import ConfigError, _Scorer
+
+pytestmark = pytest.mark.usefixtures("taichi_cpu")
+
+
+def assert_valid(free, result, start=None, goal=None):
+    assert result.feasible and result.status is PlanStatus.FOUND
+    assert validate_path(free, result.path)
+    assert result.length == pytest.approx(path_length(result.path))
+    if start is not None:
+        np.testing.assert_array_equal(result.path[0], cell_centre(start))
+        np.testing.assert_array_equal(result.path[-1], cell_centre(goal))
+
+
+@pytest.mark.parametrize("name", ["no_obstacle", "one_obstacle", "complex_1", "complex_2", "far_gap", "switchback"])
+def test_paper_scenarios_within_a_tenth_of_a_percent_of_the_exact_optimum(name):
+    m = GridMap(free=paper_map(name), name=name)
+    result = plan(m, seed=0)
+    assert_valid(m.free, result, result.start, result.goal)
+    optimum = any_angle_optimum(m.free, result.path[0], result.path[-1])
+    assert optimum <= result.length <= optimum * 1.001
+
+
+def test_paper_pure_ea_without_seeding_or_refinement_still_solves_the_simple_scenarios():
+    m = GridMap(free=paper_map("one_obstacle"), name="one")
+    result = plan(m, seed=3, config=PlannerConfig(seed_fraction=0.0, refine=False))
+    assert_valid(m.free, result)
+    assert result.beta == 5 and result.length <= 1.01 * any_angle_optimum(m.free, result.path[0], result.path[-1])
+    assert result.history[-1].feasible_share > 0.5
+
+
+def test_the_maze_is_solved_by_default_with_a_grown_beta():
+    m = GridMap(free=paper_map("maze"), name="maze")
+    result = plan(m, seed=0)
+    assert_valid(m.free, result)
+    assert result.beta > 5
+    # An any-angle path through the maze is shorter than the 8-connected grid optimum.
+    from mnhs_taichi.mnhs import mnhs_grid
+
+    grid = mnhs_grid(m.free, result.start, result.goal, alpha=1)
+    assert result.length < grid.cost
+
+
+@pytest.mark.parametrize("name, index", [("den312d", -1), ("Berlin_0_256", -1), ("random512-10-0", -3),
+                                         ("8room_000", -5)])
+def test_moving_ai_paths_beat_the_published_octile_optimum(movingai, name, index):
+    m = load_map(movingai / f"{name}.map")
+    problem = read_scenarios(movingai / f"{name}.map.scen")[index]
+    result = plan(m, start=problem["start"], goal=problem["goal"], seed=0)
+    assert_valid(m.free, result, problem["start"], problem["goal"])
+    assert result.length <= problem["optimal"]
+
+
+def test_same_seed_same_path_and_history():
+    m = GridMap(free=paper_map("complex_2"), name="c2")
+    config = PlannerConfig(generations=15)
+    first, second = plan(m, seed=42, config=config), plan(m, seed=42, config=config)
+    np.testing.assert_array_equal(first.path, second.path)
+    assert [h.best for h in first.history] == [h.best for h in second.history]
+
+
+def test_unreachable_goal_is_no_path():
+    free = np.ones((60, 80), dtype=bool)
+    free[:, 40:44] = False
+    result = plan(GridMap(free=free), config=PlannerConfig(generations=5))
+    assert result.status is PlanStatus.NO_PATH and not result.feasible
+    assert math.isinf(result.length) and result.path.shape == (0, 2)
+    assert len(result.history) == 5 and all(h.feasible_share == 0 for h in result.history)
+
+
+def test_explicit_endpoints_and_their_errors():
+    free = paper_map("one_obstacle")
+    m = GridMap(free=free)
+    result = plan(m, start=(100, 900), goal=(900, 100), config=PlannerConfig(generations=20))
+    assert_valid(free, result, (100, 900), (900, 100))
+    with pytest.raises(EndpointError, match="inside an obstacle"):
+        plan(m, start=(300, 400))
+    with pytest.raises(EndpointError, match="off the map"):
+        plan(m, goal=(1000, 5))
+
+
+def test_robot_radius_keeps_the_path_clear_of_obstacles():
+    free = paper_map("one_obstacle")
+    radius = 12.0
+    result = plan(GridMap(free=free), config=PlannerConfig(radius=radius, generations=40))
+    assert_valid(inflate(free, radius), result)
+    ys, xs = np.nonzero(~free[300:700, 200:750])
+    samples = np.concatenate([np.linspace(a, b, 200) for a, b in zip(result.path[:-1], result.path[1:])])
+    corners = np.array([[250, 380], [700, 380], [250, 620], [700, 620]], float)
+    gap_x = np.maximum(np.maximum(250 - samples[:, 0], samples[:, 0] - 700), 0)
+    gap_y = np.maximum(np.maximum(380 - samples[:, 1], samples[:, 1] - 620), 0)
+    assert np.hypot(gap_x, gap_y).min() >= radius - 0.75
+    assert len(corners) and len(xs)
+
+
+def test_monotone_keeps_only_forward_edges():
+    m = GridMap(free=paper_map("complex_1"))
+    result = plan(m, config=PlannerConfig(monotone=True, generations=30, refine=False))
+    assert_valid(m.free, result)
+    direction = result.path[-1] - result.path[0]
+    progress = (result.path - result.path[0]) @ direction
+    assert (np.diff(progress) >= -1e-6).all()
+
+
+def test_observer_gets_a_snapshot_per_generation_and_can_stop_the_run():
+    seen = []
+
+    class Recorder:
+        def on_start(self, problem):
+            seen.append(("start", problem.beta))
+
+        def on_generation(self, snap):
+            seen.append(snap)
+
+        def on_finish(self, result):
+            seen.append(("finish", result.status))
+
+    m = GridMap(free=paper_map("complex_1"))
+    config = PlannerConfig(population=30, generations=12)
+    plan(m, config=config, recorder=Recorder())
+    snaps = [s for s in seen if not isinstance(s, tuple)]
+    assert seen[0] == ("start", 5) and seen[-1] == ("finish", PlanStatus.FOUND)
+    assert [s.generation for s in snaps] == list(range(12))
+    last = snaps[-1]
+    assert last.waypoints.shape == (30, 5, 2) and last.best_waypoints.shape == (5, 2)
+    assert last.best_edges.shape[1:] == (2, 2) and len(last.best_path) >= 2
+    assert validate_path(m.free, last.best_path)
+    calls = []
+    stopped = plan(m, config=config, should_stop=lambda: calls.append(1) or len(calls) >= 3)
+    assert stopped.status is PlanStatus.INTERRUPTED and len(stopped.history) == 3 and stopped.feasible
+
+
+def test_infeasibility_gap_leads_toward_a_connection():
+    inf = np.inf
+    # Vertices 0 (source) .. 3 (goal): 0-1 connected, 2-3 connected, nothing between.
+    adj = np.full((4, 4), inf)
+    for i, j in ((0, 1), (2, 3)):
+        adj[i, j] = adj[j, i] = 1.0
+    np.fill_diagonal(adj, 0)
+    points = np.array([[0, 0], [10, 0], [13, 4], [30, 0]], np.float32)
+    length, path, gap = _Scorer(alpha=2, stop="optimal")(adj, points)
+    assert math.isinf(length) and gap == pytest.approx(5.0)  # from vertex 1 to vertex 2
+    adj[1, 2] = adj[2, 1] = 5.0
+    length, path, gap = _Scorer(alpha=2, stop="optimal")(adj, points)
+    assert length == pytest.approx(7.0) and gap == 0 and path.tolist() == [0, 1, 2, 3]
+
+
+@pytest.mark.parametrize("field, value", [("alpha", 0), ("beta", 0), ("population", 1), ("generations", 0),
+                                          ("elite", 125), ("elite", -1), ("crossover", 1.1), ("mutation", -0.1),
+                                          ("radius", -2.0), ("stop", "never"), ("planner", "rrt"),
+                                          ("seed_fraction", 2.0), ("alpha", 1.5)])
+def test_config_out_of_range_is_refused(field, value):
+    with pytest.raises(ConfigError, match=field):
+        PlannerConfig(**{field: value})
+
+
+def test_grid_planner_returns_the_octile_path():
+    m = GridMap(free=paper_map("far_gap")[::4, ::4].copy())
+    result = plan(m, config=PlannerConfig(planner="mnhs", alpha=1))
+    assert_valid(m.free, result)
+    assert result.search is not None and result.search.found
+    assert result.length == pytest.approx(result.search.cost)
