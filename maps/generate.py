@@ -87,17 +87,34 @@ def maze_map(cells: int = 14, pitch: int = 70, wall: int = 20, seed: int = 7) ->
 
 
 def all_maps() -> dict[str, np.ndarray]:
+    """Every example map by name, (H, W) uint8, 0 = obstacle, 255 = free."""
     maps = {name: rectangles_map(rects) for name, rects in RECTANGLES.items()}
     maps["figure1_maze"] = figure1_map()
     maps["maze"] = maze_map()
     return maps
 
 
+def preview(maps: dict[str, np.ndarray], tile: int = 200) -> np.ndarray:
+    """All maps side by side, ``tile`` px each, labelled, for maps/README.md."""
+    tiles = []
+    for name, image in maps.items():
+        small = cv2.resize(image, (tile, int(round(tile * image.shape[0] / image.shape[1]))),
+                           interpolation=cv2.INTER_AREA)
+        canvas = np.full((tile + 24, tile + 8), 160, np.uint8)
+        canvas[4:4 + small.shape[0], 4:4 + tile] = small
+        cv2.putText(canvas, name, (6, tile + 19), cv2.FONT_HERSHEY_SIMPLEX, 0.45, 0, 1, cv2.LINE_AA)
+        tiles.append(canvas)
+    rows = [np.hstack(tiles[i:i + 4]) for i in range(0, len(tiles), 4)]
+    return np.vstack(rows)
+
+
 def main(folder: Path) -> None:
-    for name, image in all_maps().items():
+    maps = all_maps()
+    for name, image in maps.items():
         path = folder / f"{name}.png"
         cv2.imwrite(str(path), image)
         print(f"{path}: {image.shape[1]}x{image.shape[0]}")
+    cv2.imwrite(str(folder / "preview.png"), preview(maps))
 
 
 if __name__ == "__main__":

@@ -36,13 +36,37 @@ def cell_centre(cell) -> np.ndarray:
 
 
 def nearest_free_cell(free: np.ndarray, corner) -> tuple[int, int]:
-    """The free cell (x, y) whose centre is nearest the point ``corner`` (x, y) px; ties in row order."""
-    rows, cols = np.nonzero(free)
-    if rows.size == 0:
+    """The free cell (x, y) whose centre is nearest the point ``corner`` (x, y) px; ties in row order.
+
+    Searches a window around ``corner`` that doubles until it holds a free cell, then once more out
+    to that cell's distance, so a large map is not scanned whole.
+    """
+    height, width = free.shape
+    cx, cy = float(corner[0]), float(corner[1])
+    size = 8
+    while True:
+        found = _nearest_in_window(free, cx, cy, size)
+        if found is not None or size > max(height, width) * 2:
+            break
+        size *= 2
+    if found is None:
         raise EndpointError("the map has no free cell")
-    distance = np.hypot(cols + 0.5 - corner[0], rows + 0.5 - corner[1])
+    exact = _nearest_in_window(free, cx, cy, int(np.ceil(found[2])) + 1)
+    return exact[0], exact[1]
+
+
+def _nearest_in_window(free: np.ndarray, cx: float, cy: float, radius: int):
+    """(x, y, distance) of the nearest free cell with centre within ``radius`` px of (cx, cy), per axis."""
+    height, width = free.shape
+    x0, x1 = max(0, int(cx) - radius), min(width, int(cx) + radius + 1)
+    y0, y1 = max(0, int(cy) - radius), min(height, int(cy) + radius + 1)
+    rows, cols = np.nonzero(free[y0:y1, x0:x1])
+    if rows.size == 0:
+        return None
+    rows, cols = rows + y0, cols + x0
+    distance = np.hypot(cols + 0.5 - cx, rows + 0.5 - cy)
     k = int(np.argmin(distance))
-    return int(cols[k]), int(rows[k])
+    return int(cols[k]), int(rows[k]), float(distance[k])
 
 
 def check_cell(free: np.ndarray, cell, role: str, base_free: np.ndarray | None = None) -> tuple[int, int]:

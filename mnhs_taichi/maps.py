@@ -92,7 +92,13 @@ def _read_image(path: Path, threshold: int, invert: bool) -> np.ndarray:
     import cv2
 
     data = np.fromfile(path, dtype=np.uint8)
-    image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+    # OpenCV logs its own decoder complaints on stderr; the MapError below says it in one line.
+    level = cv2.utils.logging.getLogLevel()
+    cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
+    try:
+        image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+    finally:
+        cv2.utils.logging.setLogLevel(level)
     if image is None:
         raise MapError(path, "not a readable image (corrupt, or a format OpenCV cannot decode)")
     if image.size == 0 or 0 in image.shape[:2]:

@@ -27,6 +27,8 @@ _STEPS = 48
 _CORNER_RADIUS = 3
 _ROUNDS = 12
 _TRIES = 3
+_LOOKAHEAD = 128
+_TOLERANCE = 1e-6
 
 
 def _free(free, a, b) -> bool:
@@ -34,11 +36,12 @@ def _free(free, a, b) -> bool:
 
 
 def shortcut(sight: LineOfSight, path: np.ndarray) -> np.ndarray:
-    """Drop the waypoints the path can skip, keeping the ends; the kernel proposes, float64 confirms."""
+    """Drop the waypoints the path can skip, keeping the ends; the kernel proposes, float64 confirms.
+    Each waypoint looks ahead at most ``_LOOKAHEAD`` waypoints (long maze routes have thousands)."""
     kept = [0]
     i = 0
     while i < len(path) - 1:
-        later = np.arange(i + 2, len(path))
+        later = np.arange(i + 2, min(len(path), i + 2 + _LOOKAHEAD))
         j = i + 1  # consecutive waypoints of a valid path see each other
         if len(later):
             visible = later[sight.segments(np.repeat(path[i][None], len(later), 0), path[later])]
@@ -156,6 +159,6 @@ def refine(sight: LineOfSight, path: np.ndarray, rounds: int = _ROUNDS) -> np.nd
                 _slide_all(sight, path, inner)
                 _snap_all(sight, path, inner)
         path = shortcut(sight, path)
-        if before - path_length(path) < 1e-9 * max(before, 1.0):
+        if before - path_length(path) < _TOLERANCE * max(before, 1.0):
             break
     return path

@@ -200,3 +200,18 @@ def test_endpoint_inside_the_robot_radius_says_so():
     free[5, 5] = False
     with pytest.raises(EndpointError, match="within the robot radius"):
         resolve_endpoints(inflate(free, 2), start=(5, 4), base_free=free)
+
+
+def test_nearest_free_cell_window_search_equals_a_full_scan():
+    from mnhs_taichi.grid import nearest_free_cell
+
+    rng = np.random.default_rng(12)
+    for _ in range(300):
+        height, width = (int(v) for v in rng.integers(1, 60, 2))
+        free = rng.random((height, width)) < rng.uniform(0.01, 0.5)
+        if not free.any():
+            continue
+        corner = (rng.uniform(-5, width + 5), rng.uniform(-5, height + 5))
+        rows, cols = np.nonzero(free)
+        k = int(np.argmin(np.hypot(cols + 0.5 - corner[0], rows + 0.5 - corner[1])))
+        assert nearest_free_cell(free, corner) == (cols[k], rows[k])

@@ -1,0 +1,189 @@
+"""The command line: exit codes, one-line errors, the recording read back, Ctrl-C, safe writes."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import cv2
+import numpy as np
+import pytest
+
+from conftest import PROJECT
+from rrd import read_recording, scalars
+
+APP = PROJECT / "app.py"
+PER_GENERATION = ["/map/population", "/map/best/waypoints", "/map/best/edges", "/map/best/path",
+                  "/fitness/best", "/fitness/mean", "/stats/feasible_share"]
+STATIC = ["/map", "/map/start", "/map/goal", "/config"]
+
+
+def run_app(*args, cwd=PROJECT, timeout=240):
+    return subprocess.run([sys.executable, str(APP), *map(str, args)], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout, env={**os.environ, "PYTHONWARNINGS": "ignore"})
+
+
+@pytest.fixture(scope="module")
+def small_map(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("maps")
+    image = np.full((200, 240), 255, np.uint8)
+    image[50:150, 60:160] = 0
+    cv2.imwrite(str(folder / "block.png"), image)
+    walled = image.copy()
+    walled[:, 180:190] = 0
+    cv2.imwrite(str(folder / "walled.png"), walled)
+    return folder
+
+
+def test_run_writes_every_entity_at_every_generation(small_map, tmp_path):
+    out = tmp_path / "run.rrd"
+    done = run_app("--map", small_map / "block.png", "--generations", 6, "--population", 24, "--out", out,
+                   "--radius", 3, "--speed", 400)
+    assert done.returncode == 0, done.stderr
+    assert "result     found" in done.stdout and str(out) in done.stdout
+    assert "Traceback" not in done.stderr
+    rec = read_recording(out)
+    for entity in STATIC:
+        assert rec[entity]["static"], entity
+    for entity in PER_GENERATION:
+        assert sorted(set(rec[entity]["timelines"]["generation"])) == list(range(6)), entity
+    # One row per generation, and the refined final path once more at the last generation.
+    assert rec["/map/best/path"]["timelines"]["generation"] == [0, 1, 2, 3, 4, 5, 5]
+    assert rec["/map/population"]["timelines"]["generation"] == list(range(6))
+    robot = rec["/map/robot"]["timelines"]["sim_time"]
+    assert len(robot) > 10 and robot[0] == 0 and robot == sorted(robot)
+    assert rec["__blueprints__"] >= 1
+    best = scalars(out, "/fitness/best")
+    assert len(best) == 6 and all(b2 <= b1 + 1e-6 for b1, b2 in zip(best, best[1:]))  # elitism
+    assert not (tmp_path / "run.rrd.tmp").exists()
+
+
+def test_no_path_exits_1_and_still_records(small_map, tmp_path):
+    out = tmp_path / "none.rrd"
+    done = run_app("--map", small_map / "walled.png", "--generations", 3, "--population", 10, "--out", out)
+    assert done.returncode == 1, done.stderr
+    assert "NO PATH FOUND" in done.stdout
+    rec = read_recording(out)
+    assert rec["/stats/feasible_share"]["timelines"]["generation"] == [0, 1, 2]
+    assert scalars(out, "/stats/feasible_share") == [0.0, 0.0, 0.0]
+    assert "/map/robot" not in rec
+
+
+def test_grid_planner_records_the_search_neuron_by_neuron(small_map, tmp_path):
+    out = tmp_path / "grid.rrd"
+    done = run_app("--map", small_map / "block.png", "--planner", "mnhs", "--alpha", 3, "--out", out)
+    assert done.returncode == 0, done.stderr
+    rec = read_recording(out)
+    neurons = [e for e in rec if e.startswith("/map/search/neuron_")]
+    assert "/map/search/neuron_1" in neurons and len(neurons) >= 2
+    assert len(rec["/map/search/neuron_1"]["timelines"]["search_step"]) > 5
+    assert "/map/robot" in rec and "/map/best/path" in rec
+
+
+def test_a_bare_map_name_is_found_in_maps(tmp_path):
+    out = tmp_path / "bare.rrd"
+    done = run_app("--map", "no_obstacle.png", "--generations", 2, "--population", 8, "--out", out, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert out.exists()
+
+
+BAD = [
+    (["--map", "missing.png"], "no such file"),
+    (["--map", "{empty}"], "empty file"),
+    (["--map", "{corrupt}"], "not a readable image"),
+    (["--map", "{black}"], "no free cell"),
+    (["--map", "{block}", "--start", "100,100"], "start (100,100) is inside an obstacle"),
+    (["--map", "{block}", "--goal", "500,5"], "goal (500,5) is off the map"),
+    (["--map", "{block}", "--start", "3;4"], "expected X,Y"),
+    (["--map", "{block}", "--goal", "1,2,3"], "expected X,Y"),
+    (["--map", "{block}", "--alpha", "0"], "alpha must be an integer >= 1"),
+    (["--map", "{block}", "--beta", "0"], "beta must be an integer >= 1"),
+    (["--map", "{block}", "--population", "1"], "population must be an integer >= 2"),
+    (["--map", "{block}", "--generations", "0"], "generations must be an integer >= 1"),
+    (["--map", "{block}", "--elite", "125"], "elite must be in [0, population)"),
+    (["--map", "{block}", "--elite", "-1"], "elite must be an integer >= 0"),
+    (["--map", "{block}", "--crossover", "1.2"], "crossover must be in [0, 1]"),
+    (["--map", "{block}", "--mutation", "-0.5"], "mutation must be in [0, 1]"),
+    (["--map", "{block}", "--radius", "-1"], "radius must be a finite number >= 0"),
+    (["--map", "{block}", "--radius", "500"], "no free cell is left"),
+    (["--map", "{block}", "--alpha", "two"], "invalid int value"),
+    (["--map", "{block}", "--arch", "metal"], "invalid choice"),
+    (["--map", "{block}", "--out", "run.txt"], "must end in .rrd"),
+    (["--map", "{block}", "--out", "/no/such/folder/x.rrd"], "does not exist"),
+    (["--map", "{block}", "--speed", "0"], "--speed must be a positive number"),
+    ([], "the following arguments are required: --map"),
+]
+
+
+@pytest.fixture(scope="module")
+def bad_files(small_map):
+    (small_map / "empty.png").write_bytes(b"")
+    (small_map / "corrupt.png").write_bytes(b"\x89PNG\r\n\x1a\nnot really")
+    cv2.imwrite(str(small_map / "black.png"), np.zeros((10, 10), np.uint8))
+    return {"empty": small_map / "empty.png", "corrupt": small_map / "corrupt.png",
+            "black": small_map / "black.png", "block": small_map / "block.png"}
+
+
+def test_bad_input_exits_2_with_one_line_before_taichi_starts(bad_files):
+    """All cases in one process: main() must answer each with exit 2 and one stderr line, without
+    importing Taichi (validation comes first, so mistakes are answered at once)."""
+    cases = [[arg.format(**bad_files) for arg in args] for args, _ in BAD]
+    script = (
+        "import sys, io, contextlib, json\n"
+        f"sys.path.insert(0, {str(PROJECT)!r})\n"
+        "import app\n"
+        "out = []\n"
+        f"for args in {cases!r}:\n"
+        "    err = io.StringIO()\n"
+        "    with contextlib.redirect_stderr(err):\n"
+        "        code = app.main(args)\n"
+        "    out.append([code, err.getvalue()])\n"
+        "print(json.dumps({'results': out, 'taichi': 'taichi' in sys.modules}))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    import json
+
+    report = json.loads(done.stdout.strip().splitlines()[-1])
+    assert report["taichi"] is False
+    for (args, expected), (code, err) in zip(BAD, report["results"]):
+        assert code == 2, (args, err)
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("app.py: error: "), (args, err)
+        assert expected in lines[0], (args, lines[0])
+
+
+def test_bad_input_from_the_shell_has_no_traceback(bad_files):
+    done = run_app("--map", bad_files["corrupt"])
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
+
+
+def test_ctrl_c_stops_after_the_generation_and_keeps_a_valid_recording(tmp_path):
+    out = tmp_path / "stopped.rrd"
+    process = subprocess.Popen([sys.executable, str(APP), "--map", "maze.png", "--generations", "5000",
+                                "--out", str(out)], cwd=PROJECT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    tmp = tmp_path / "stopped.rrd.tmp"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (tmp.exists() and tmp.stat().st_size > 200_000):
+        time.sleep(0.2)
+    process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    assert "interrupted" in stdout and "Traceback" not in stderr
+    generations = read_recording(out)["/map/population"]["timelines"]["generation"]
+    assert 1 <= len(generations) < 5000 and generations == list(range(len(generations)))
+
+
+def test_a_failed_run_never_replaces_an_earlier_recording(tmp_path):
+    from mnhs_taichi.recording import RerunRecorder
+
+    out = tmp_path / "keep.rrd"
+    out.write_bytes(b"an earlier good recording")
+    recorder = RerunRecorder(out)
+    assert (tmp_path / "keep.rrd.tmp").exists()
+    recorder.abort()
+    assert out.read_bytes() == b"an earlier good recording"
+    assert not (tmp_path / "keep.rrd.tmp").exists()
