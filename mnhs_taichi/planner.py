@@ -183,9 +183,9 @@ def _notify(recorder, method: str, *args) -> None:
 def _graph_points(population: np.ndarray, frame: ea.Frame, source, target) -> np.ndarray:
     """(P, beta + 2, 2) float32 map points: source, the waypoints, goal."""
     count = len(population)
-    ends = np.broadcast_to(np.asarray(source, np.float64), (count, 1, 2)), np.broadcast_to(
-        np.asarray(target, np.float64), (count, 1, 2))
-    return np.concatenate([ends[0], frame.to_map(population), ends[1]], axis=1).astype(np.float32)
+    first = np.broadcast_to(np.asarray(source, np.float64), (count, 1, 2))
+    last = np.broadcast_to(np.asarray(target, np.float64), (count, 1, 2))
+    return np.concatenate([first, frame.to_map(population), last], axis=1).astype(np.float32)
 
 
 class _Scorer:
@@ -268,8 +268,6 @@ def plan(m: GridMap, start=None, goal=None, config: PlannerConfig = PlannerConfi
     history: list[GenerationRecord] = []
     best_len, best_path = math.inf, None
     status = PlanStatus.NO_PATH
-    order = np.arange(config.population)
-    points = _graph_points(population, frame, source, target)
     for generation in range(config.generations):
         t0 = time.perf_counter()
         points = _graph_points(population, frame, source, target)
@@ -295,19 +293,19 @@ def plan(m: GridMap, start=None, goal=None, config: PlannerConfig = PlannerConfi
         if recorder is not None:
             _notify(recorder, "on_generation", _snapshot(record, points, best, adj[best],
                                                           paths[best] if feasible[best] else None))
+        timings["kernel"] += t1 - t0
+        timings["mnhs"] += t2 - t1
+        stop = should_stop is not None and should_stop()
         t3 = time.perf_counter()
-        if should_stop is not None and should_stop():
-            history.append(record)
-            status = PlanStatus.INTERRUPTED
-            break
-        if generation < config.generations - 1:
+        if not stop and generation < config.generations - 1:
             sigma = ea.mutation_sigma(frame, config.mutation, generation + 1, config.generations)
             population = ea.next_generation(population, order, breeding, sigma, frame, rng)
         t_ea = time.perf_counter() - t3
-        history.append(GenerationRecord(**{**asdict(record), "t_ea": t_ea}))
-        timings["kernel"] += t1 - t0
-        timings["mnhs"] += t2 - t1
         timings["ea"] += t_ea
+        history.append(GenerationRecord(**{**asdict(record), "t_ea": t_ea}))
+        if stop:
+            status = PlanStatus.INTERRUPTED
+            break
 
     # The EA's best path first (its length is reported as the EA's), then the seed path as a fallback.
     candidates = [np.zeros((0, 2)) if best_path is None else best_path]
