@@ -161,12 +161,37 @@ PLANNERS = [
 ]
 
 
+def write_summary(lines: list[str], path: Path) -> None:
+    """One row per problem, one 'ratio / time' cell per planner ('x' = not collision-free or none)."""
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in lines if line.startswith("| ") and
+            not line.startswith("| problem")]
+    planners = list(dict.fromkeys(r[3] for r in rows))
+    problems = list(dict.fromkeys(r[0] for r in rows))
+    cell = {(r[0], r[3]): (r[5], r[6], r[7]) for r in rows}
+    best = {r[0]: r[1] for r in rows}
+    out = [lines[0], "", "Each cell: length / best known, then wall time s. **x** = no collision-free path.", "",
+           "| problem | best known px | " + " | ".join(planners) + " |", "|---|---:|" + "---:|" * len(planners)]
+    for problem in problems:
+        cells = []
+        for planner in planners:
+            ratio, seconds, free = cell.get((problem, planner), ("nan", "-", "no"))
+            cells.append(f"{float(ratio):.5f} / {seconds}" if free == "yes" else f"**x** / {seconds}")
+        out.append(f"| {problem} | {best[problem]} | " + " | ".join(cells) + " |")
+    path.write_text("\n".join(out) + "\n")
+    print("\n".join(out))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--quick", action="store_true", help="fewer problems, no Theta*")
     parser.add_argument("--skip", action="append", default=[], help="skip planners whose name contains this")
+    parser.add_argument("--summarise", type=Path, help="only rebuild the summary table from a full table file")
     args = parser.parse_args()
+    if args.summarise:
+        write_summary(args.summarise.read_text().splitlines(), args.summarise.with_name(
+            args.summarise.stem + "_summary.md"))
+        return
 
     import mnhs_taichi
     from mnhs_taichi.geometry import path_length, validate_path
@@ -231,7 +256,9 @@ def main() -> None:
             lines.append(line)
             print(line, flush=True)
     RESULTS.mkdir(exist_ok=True)
-    (RESULTS / ("compare_quick.md" if args.quick else "compare.md")).write_text("\n".join(lines) + "\n")
+    full = RESULTS / ("compare_quick.md" if args.quick else "compare.md")
+    full.write_text("\n".join(lines) + "\n")
+    write_summary(lines, full.with_name(full.stem + "_summary.md"))
     sys.stdout.flush()
     # OMPL's nanobind bindings report "leaked instances" at interpreter exit; skip that noise.
     os._exit(0)

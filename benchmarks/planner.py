@@ -50,10 +50,12 @@ def main() -> None:
            "| map | length px | exact optimum | ratio | EA alone px | beta | total s | "
            + " | ".join(f"{s} s" for s in STAGES) + " |",
            "|---|---:|---:|---:|---:|---:|---:|" + "---:|" * len(STAGES)]
+    drawn = []
     for name in ("no_obstacle", "one_obstacle", "complex_1", "complex_2", "far_gap", "switchback",
                  "figure1_maze", "maze"):
         m = load_map(ROOT / "maps" / f"{name}.png")
         result, seconds = median_plan(m, PlannerConfig(), args.runs)
+        drawn.append((name, m.free, result))
         try:
             optimum = any_angle_optimum(m.free, result.path[0], result.path[-1])
             exact, ratio = f"{optimum:.3f}", f"{result.length / optimum:.6f}"
@@ -97,6 +99,28 @@ def main() -> None:
              RESULTS / "scaling_size.png")
         plot(betas, np.array(beta_rows), "beta (waypoints per individual)", "planning time vs beta (complex_1)",
              RESULTS / "scaling_beta.png")
+        draw_paths(drawn, RESULTS / "paths.png")
+
+
+def draw_paths(drawn, path: Path) -> None:
+    """Each example map with the planned path (red) and its waypoints."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 4, figsize=(12, 6.4), dpi=100)
+    for ax, (name, free, result) in zip(axes.ravel(), drawn):
+        height, width = free.shape
+        ax.imshow(free, cmap="gray", vmin=0, vmax=1, extent=(0, width, height, 0), interpolation="nearest")
+        ax.plot(result.path[:, 0], result.path[:, 1], "-", color="#e8283c", lw=2)
+        ax.plot(result.path[1:-1, 0], result.path[1:-1, 1], "o", color="#ffbe00", ms=3)
+        ax.set_title(f"{name}: {result.length:.1f} px", fontsize=9)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
 
 
 def plot(x, rows: np.ndarray, xlabel: str, title: str, path: Path) -> None:

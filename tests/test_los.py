@@ -154,7 +154,7 @@ def test_pair_visibility_symmetric_zero_diagonal_and_lengths():
     np.testing.assert_array_equal(with_field, adj)
 
 
-def test_new_shapes_need_no_recompile_and_bad_shapes_are_refused():
+def test_any_population_shape_works_and_bad_shapes_are_refused():
     from kernels.los import pair_visibility, segments_free
 
     free = np.ones((10, 10), bool)
@@ -176,7 +176,7 @@ coordinate = st.one_of(
 )
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300, deadline=None, derandomize=True, database=None)
 @given(cells=st.lists(st.booleans(), min_size=16 * 16, max_size=16 * 16),
        segment=st.tuples(coordinate, coordinate, coordinate, coordinate))
 def test_property_random_maps_and_awkward_segments(cells, segment):

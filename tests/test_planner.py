@@ -97,13 +97,11 @@ def test_robot_radius_keeps_the_path_clear_of_obstacles():
     radius = 12.0
     result = plan(GridMap(free=free), config=PlannerConfig(radius=radius, generations=40))
     assert_valid(inflate(free, radius), result)
-    ys, xs = np.nonzero(~free[300:700, 200:750])
+    # Distance from the path to the one obstacle, the rectangle [250, 700] x [380, 620] (maps/generate.py).
     samples = np.concatenate([np.linspace(a, b, 200) for a, b in zip(result.path[:-1], result.path[1:])])
-    corners = np.array([[250, 380], [700, 380], [250, 620], [700, 620]], float)
     gap_x = np.maximum(np.maximum(250 - samples[:, 0], samples[:, 0] - 700), 0)
     gap_y = np.maximum(np.maximum(380 - samples[:, 1], samples[:, 1] - 620), 0)
     assert np.hypot(gap_x, gap_y).min() >= radius - 0.75
-    assert len(corners) and len(xs)
 
 
 def test_monotone_keeps_only_forward_edges():
