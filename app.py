@@ -123,7 +123,7 @@ class Progress:
         if self.bar is not None:
             best = snap.record.best
             self.bar.set_postfix_str(f"best {best:.1f} px, feasible {snap.record.feasible_share:.0%}"
-                                     if math.isfinite(best) else f"no feasible path yet")
+                                     if math.isfinite(best) else "no feasible path yet")
             self.bar.update(1)
 
     def close(self) -> None:

@@ -22,8 +22,8 @@ a ``bytearray``), never in per-node objects.
 import enum
 import math
 from bisect import bisect_left, bisect_right, insort
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import Callable, Iterable
 
 import numpy as np
 

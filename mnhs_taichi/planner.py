@@ -18,8 +18,8 @@ The planner never imports Rerun; an observer (``recorder``) gets numpy snapshots
 import enum
 import math
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from typing import Callable
 
 import numpy as np
 

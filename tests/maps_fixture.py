@@ -3,7 +3,6 @@
 import importlib.util
 
 import numpy as np
-
 from conftest import PROJECT
 
 _spec = importlib.util.spec_from_file_location("maps_generate", PROJECT / "maps" / "generate.py")

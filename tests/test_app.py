@@ -9,7 +9,6 @@ import time
 import cv2
 import numpy as np
 import pytest
-
 from conftest import PROJECT
 from rrd import read_recording, scalars
 

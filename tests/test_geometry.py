@@ -4,8 +4,8 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import random_grid
+
 from mnhs_taichi.geometry import path_length, segment_blocked, segments_blocked, validate_path
 from mnhs_taichi.grid import EndpointError, clearance, inflate, resolve_endpoints
 

@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
+from band import contract
+from conftest import random_grid
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from band import contract
-from conftest import random_grid
 from mnhs_taichi.geometry import segments_blocked
 from mnhs_taichi.grid import clearance
 

@@ -5,8 +5,8 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import movingai_tolerance, random_grid, read_scenarios
+
 from mnhs_taichi import figure1
 from mnhs_taichi.maps import load_map
 from mnhs_taichi.mnhs import SearchStatus, mnhs_graph, mnhs_grid

@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import read_scenarios
 from maps_fixture import paper_map
+
 from mnhs_taichi import GridMap, PlannerConfig, PlanStatus, load_map, plan
 from mnhs_taichi.geometry import path_length, validate_path
 from mnhs_taichi.grid import EndpointError, cell_centre, inflate
