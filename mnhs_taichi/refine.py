@@ -35,13 +35,14 @@ def _free(free, a, b) -> bool:
     return not segment_blocked(free, a, b)
 
 
-def shortcut(sight: LineOfSight, path: np.ndarray) -> np.ndarray:
-    """Drop the waypoints the path can skip, keeping the ends; the kernel proposes, float64 confirms.
-    Each waypoint looks ahead at most ``_LOOKAHEAD`` waypoints (long maze routes have thousands)."""
+def shortcut(sight: LineOfSight, path: np.ndarray, lookahead: int = _LOOKAHEAD) -> np.ndarray:
+    """Join each kept waypoint to the farthest later one in line of sight, keeping the ends (string
+    pulling); the kernel proposes, float64 confirms. Consecutive waypoints must see each other.
+    Each waypoint looks ahead at most ``lookahead`` waypoints (long maze routes have thousands)."""
     kept = [0]
     i = 0
     while i < len(path) - 1:
-        later = np.arange(i + 2, min(len(path), i + 2 + _LOOKAHEAD))
+        later = np.arange(i + 2, min(len(path), i + 2 + lookahead))
         j = i + 1  # consecutive waypoints of a valid path see each other
         if len(later):
             visible = later[sight.segments(np.repeat(path[i][None], len(later), 0), path[later])]

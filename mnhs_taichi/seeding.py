@@ -4,8 +4,8 @@ Five random points almost never connect start and goal through a maze, and the p
 nothing to climb while no individual is feasible. So before the EA starts, grid MNHS (the same
 search as on an individual's graph) runs on a coarse copy of the map: a coarse cell of ``k x k`` px
 is free only when all its pixels are, so every coarse move is a free segment on the real map. The
-coarse path is then string-pulled (each waypoint joined to the farthest later one in line of
-sight), which leaves the few waypoints where the route turns. Those seed part of the population,
+coarse path is then string-pulled (``refine.shortcut``: each waypoint joined to the farthest later
+one in line of sight), which leaves the few waypoints where the route turns. Those seed part of the population,
 and when they are more than ``beta``, ``beta`` grows to fit them. The EA and MNHS then optimise as
 usual; the random individuals still compete.
 
@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mnhs_taichi.mnhs import mnhs_grid
+from mnhs_taichi.refine import shortcut
 from mnhs_taichi.visibility import LineOfSight
 
 COARSE_CELLS = 192
@@ -60,19 +61,6 @@ def _attach(sight: LineOfSight, coarse: np.ndarray, factor: int, point: np.ndarr
     return (int(cols[hits[0]]), int(rows[hits[0]])) if len(hits) else None
 
 
-def string_pull(sight: LineOfSight, points: np.ndarray) -> np.ndarray:
-    """Keep only the points where a free polyline must turn: greedy farthest line of sight."""
-    kept = [0]
-    i = 0
-    while i < len(points) - 1:
-        later = np.arange(i + 1, min(len(points), i + 1 + _PULL_WINDOW))
-        visible = sight.segments(np.repeat(points[i][None], len(later), axis=0), points[later])
-        visible[0] = True  # consecutive points of the input are joined by a free segment
-        i = int(later[np.flatnonzero(visible)[-1]])
-        kept.append(i)
-    return points[kept]
-
-
 def seed_path(sight: LineOfSight, start: np.ndarray, goal: np.ndarray, alpha: int = 1) -> SeedPath | None:
     """A string-pulled free path start -> goal (px) on ``sight.free``, or None when the goal is unreachable.
 
@@ -90,7 +78,7 @@ def seed_path(sight: LineOfSight, start: np.ndarray, goal: np.ndarray, alpha: in
             if found.found:
                 centres = (found.path.astype(np.float64) + 0.5) * factor
                 polyline = np.concatenate([start[None], centres, goal[None]])
-                return SeedPath(string_pull(sight, polyline), factor, expanded)
+                return SeedPath(shortcut(sight, polyline, lookahead=_PULL_WINDOW), factor, expanded)
         if factor == 1:
             return None
         factor //= 2

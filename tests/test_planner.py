@@ -171,3 +171,18 @@ def test_grid_planner_returns_the_octile_path():
     assert_valid(m.free, result)
     assert result.search is not None and result.search.found
     assert result.length == pytest.approx(result.search.cost)
+
+
+def test_committed_maps_match_their_generator_and_figure1_is_solved():
+    from conftest import PROJECT
+    from maps_fixture import generate
+
+    for name, image in generate.all_maps().items():
+        np.testing.assert_array_equal(load_map(PROJECT / "maps" / f"{name}.png").free, image >= 128, err_msg=name)
+    m = load_map(PROJECT / "maps" / "figure1_maze.png")
+    result = plan(m, seed=0)
+    assert_valid(m.free, result, result.start, result.goal)
+    # An any-angle path is never longer than the 8-connected grid optimum between the same cells.
+    from mnhs_taichi.mnhs import mnhs_grid
+
+    assert result.length <= mnhs_grid(m.free, result.start, result.goal, alpha=1).cost
