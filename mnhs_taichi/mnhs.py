@@ -107,13 +107,16 @@ def _neg_f(entry: tuple) -> float:
 def _search(source: int, target: int, size: int, expand: Callable[[int], Iterable[tuple[int, float]]],
             heuristic: Callable[[int], float], alpha: int, stop: str, record: bool) -> _Search:
     """The search core over nodes 0..size-1. Entries are ``(-f, g, -seq, node)``: best last."""
+    # Locals, not module globals, in the hot loop (a global lookup per neighbour is measurable).
+    NEW, OPEN, CLOSED = _NEW, _OPEN, _CLOSED
+    push, find = insort, bisect_left
     g = [math.inf] * size
     parent = [-1] * size
     seq_of = [0] * size
     state = bytearray(size)
     g[source] = 0.0
     frontier = [(-heuristic(source), 0.0, 0, source)]
-    state[source] = _OPEN
+    state[source] = OPEN
     order = [source]
     trace = [] if record else None
     seq = 1
@@ -126,7 +129,7 @@ def _search(source: int, target: int, size: int, expand: Callable[[int], Iterabl
             if node == target:
                 found = True
                 break
-            state[node] = _CLOSED
+            state[node] = CLOSED
             taken = (node,)
         else:
             indices = _take(frontier, alpha)
@@ -141,9 +144,9 @@ def _search(source: int, target: int, size: int, expand: Callable[[int], Iterabl
             for i in sorted(indices, reverse=True):
                 del frontier[i]
             for node in taken:
-                state[node] = _CLOSED
+                state[node] = CLOSED
         for neuron, node in enumerate(taken):
-            if state[node] != _CLOSED:
+            if state[node] != CLOSED:
                 continue  # an earlier neuron of this step re-opened it with a better g
             expanded += 1
             if record:
@@ -155,16 +158,16 @@ def _search(source: int, target: int, size: int, expand: Callable[[int], Iterabl
                 if g_new >= g_old:
                     continue
                 nb_state = state[nb]
-                if nb_state == _OPEN:
+                if nb_state == OPEN:
                     old = (-(g_old + heuristic(nb)), g_old, -seq_of[nb], nb)
-                    del frontier[bisect_left(frontier, old)]
-                elif nb_state == _NEW:
+                    del frontier[find(frontier, old)]
+                elif nb_state == NEW:
                     order.append(nb)
                 g[nb] = g_new
                 parent[nb] = node
-                state[nb] = _OPEN
+                state[nb] = OPEN
                 seq_of[nb] = seq
-                insort(frontier, (-(g_new + heuristic(nb)), g_new, -seq, nb))
+                push(frontier, (-(g_new + heuristic(nb)), g_new, -seq, nb))
                 seq += 1
         step += 1
     if not found:
