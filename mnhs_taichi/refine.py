@@ -127,7 +127,8 @@ def _snap_all(sight: LineOfSight, path: np.ndarray, inner: np.ndarray) -> None:
         a, b = path[i - 1], path[i + 1]
         current = np.hypot(*(path[i] - a)) + np.hypot(*(b - path[i]))
         lengths = np.hypot(*(corners - a).T) + np.hypot(*(b - corners).T)
-        better = corners[np.argsort(lengths)][np.sort(lengths) < current - 1e-12]
+        order = np.argsort(lengths)
+        better = corners[order][lengths[order] < current - 1e-12]
         owners.extend([n] * len(better))
         candidates.extend(better)
     if not candidates:
