@@ -55,7 +55,7 @@ def shortcut(sight: LineOfSight, path: np.ndarray, lookahead: int = _LOOKAHEAD) 
     return path[kept]
 
 
-def _first_confirmed(free, ok: np.ndarray, candidates: np.ndarray, check) -> np.ndarray | None:
+def _first_confirmed(ok: np.ndarray, candidates: np.ndarray, check) -> np.ndarray | None:
     """The first kernel-approved candidate that the float64 check also accepts."""
     for k in np.flatnonzero(ok)[:_TRIES]:
         if check(candidates[k]):
@@ -75,7 +75,7 @@ def _cut_all(sight: LineOfSight, path: np.ndarray) -> np.ndarray:
     out = [path[0]]
     for n in range(len(inner)):
         pair = np.stack([p1[n], p2[n]], axis=1)  # (steps, 2, 2)
-        cut = _first_confirmed(sight.free, ok[n], pair, lambda q: _free(sight.free, q[0], q[1]))
+        cut = _first_confirmed(ok[n], pair, lambda q: _free(sight.free, q[0], q[1]))
         out.extend([p[n]] if cut is None else cut)
     out.append(path[-1])
     return np.asarray(out)
@@ -94,7 +94,7 @@ def _slide_all(sight: LineOfSight, path: np.ndarray, inner: np.ndarray) -> None:
     ends_b = np.repeat(b, len(steps), axis=0)
     ok = (sight.segments(ends_a, flat) & sight.segments(flat, ends_b)).reshape(len(inner), -1)
     for n, i in enumerate(inner):
-        moved = _first_confirmed(sight.free, ok[n], q[n],
+        moved = _first_confirmed(ok[n], q[n],
                                  lambda c: _free(sight.free, a[n], c) and _free(sight.free, c, b[n]))
         if moved is not None:
             path[i] = moved
@@ -139,7 +139,7 @@ def _snap_all(sight: LineOfSight, path: np.ndarray, inner: np.ndarray) -> None:
     ok = sight.segments(a, q) & sight.segments(q, b)
     for n, i in enumerate(inner):
         mine = owners == n
-        moved = _first_confirmed(sight.free, ok[mine], q[mine],
+        moved = _first_confirmed(ok[mine], q[mine],
                                  lambda c: _free(sight.free, path[i - 1], c) and _free(sight.free, c, path[i + 1]))
         if moved is not None:
             path[i] = moved

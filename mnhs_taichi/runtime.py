@@ -61,7 +61,7 @@ def init(arch: str = "cpu", *, debug: bool = False) -> str:
         raise BackendError(f"arch {arch!r}: no {arch.upper()} device or driver on this machine")
     if arch == "gpu" and not any(available.values()):
         wanted = ti.cpu
-    with _quiet_stdout(), _quiet_stderr_fd():
+    with _quiet_stdout():
         ti.init(arch=wanted, offline_cache=True, debug=debug, log_level=ti.ERROR)
     running = ti.lang.impl.current_cfg().arch.name
     if arch == "gpu" and running in ("x64", "arm64"):
