@@ -4,34 +4,21 @@
     python app.py --map maze.png --open          # a bare name is looked up in maps/ too
 
 Exit status: 0 path found, 1 no path found (the recording is still written), 2 bad input (one line
-on stderr naming the problem), 130 interrupted by Ctrl-C (the generations so far are recorded).
+on stderr naming the problem), 130 interrupted by Ctrl-C (what was done so far is recorded; a
+second Ctrl-C stops at once without a recording).
 """
 
-import argparse
-import math
 import signal
-import subprocess
 import sys
-from pathlib import Path
 
-from mnhs_taichi import EndpointError, MapError, load_map
-from mnhs_taichi.grid import check_cell, inflate
-from mnhs_taichi.runtime import ARCHES, BackendError
-
-PROJECT = Path(__file__).resolve().parent
 EXIT_FOUND, EXIT_NO_PATH, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
-
-
-class BadInput(Exception):
-    """Raised for anything the user must fix; the message is one line."""
-
-
-class Parser(argparse.ArgumentParser):
-    def error(self, message):
-        raise BadInput(message)
+SPEED_RANGE = (1e-2, 1e6)   # px/s: the replay must fit Rerun's nanosecond timeline
+VALUE_OPTIONS = ("--start", "--goal")
 
 
 def cell_arg(text: str) -> tuple[int, int]:
+    import argparse
+
     parts = text.replace(" ", "").split(",")
     try:
         x, y = (int(p) for p in parts)
@@ -40,118 +27,103 @@ def cell_arg(text: str) -> tuple[int, int]:
     return x, y
 
 
-def build_parser() -> Parser:
+def build_parser():
+    """The options: one per PlannerConfig field (with its default and help), then the app's own."""
+    import argparse
+    from pathlib import Path
+
+    from mnhs_taichi.config import options
+    from mnhs_taichi.runtime import ARCHES
+
+    class Parser(argparse.ArgumentParser):
+        def error(self, message):
+            raise BadInput(message)
+
     p = Parser(prog="app.py", description="EA + Multi-Neuron Heuristic Search path planner (Kala et al.) "
                "with Taichi line of sight and a Rerun recording.")
     p.add_argument("--map", required=True, help="map image (PNG/JPG/BMP/PGM/TIFF) or Moving AI .map; "
                    "a bare name is also looked up in maps/")
-    p.add_argument("--alpha", type=int, default=2, help="MNHS neurons (paper: 2)")
-    p.add_argument("--beta", type=int, default=5, help="waypoints per individual (paper: 5)")
-    p.add_argument("--population", type=int, default=125, help="individuals (paper: 125)")
-    p.add_argument("--generations", type=int, default=100, help="generations (paper: 100)")
-    p.add_argument("--elite", type=int, default=2, help="elite count (paper: 2)")
-    p.add_argument("--crossover", type=float, default=0.78, help="crossover fraction (paper: 0.78)")
-    p.add_argument("--mutation", type=float, default=0.06, help="mutation rate (paper: 0.06)")
-    p.add_argument("--seed", type=int, default=0, help="random seed; the same seed gives the same path")
-    p.add_argument("--radius", type=float, default=0.0, help="robot radius in px (default 0: a point)")
-    p.add_argument("--start", type=cell_arg, help="start cell X,Y (column,row); default: free cell "
+    planner = p.add_argument_group("planner (PlannerConfig)")
+    for name, kind, default, text, choices in options():
+        flag = "--" + name.replace("_", "-")
+        if kind is bool:
+            planner.add_argument(flag, action=argparse.BooleanOptionalAction, default=default,
+                                 help=f"{text} (default: {'on' if default else 'off'})")
+        else:
+            planner.add_argument(flag, type=kind, default=default, choices=choices, help=f"{text} (default: {default})")
+    p.add_argument("--seed", type=int, default=0, help="random seed (>= 0); the same seed gives the same path")
+    p.add_argument("--start", type=cell_arg, help="start cell X,Y (column,row); default: the free cell "
                    "nearest the top-left corner")
-    p.add_argument("--goal", type=cell_arg, help="goal cell X,Y; default: free cell nearest the "
+    p.add_argument("--goal", type=cell_arg, help="goal cell X,Y; default: the free cell nearest the "
                    "bottom-right corner")
-    p.add_argument("--monotone", action="store_true", help="only edges that go forward (paper IV-A)")
-    p.add_argument("--planner", choices=("ea", "mnhs"), default="ea", help="ea: the fused planner; "
-                   "mnhs: grid MNHS alone, its search recorded step by step")
-    p.add_argument("--stop", choices=("optimal", "first"), default="optimal", help="MNHS stopping rule")
-    p.add_argument("--seed-fraction", type=float, default=0.2, help="share of the first population "
-                   "seeded from a coarse-grid path (0: the paper's random start)")
-    p.add_argument("--no-refine", action="store_true", help="report the EA's best path as it is")
-    p.add_argument("--arch", choices=ARCHES, default="cpu", help="Taichi backend (gpu falls back to cpu)")
-    p.add_argument("--out", type=Path, help="recording file (default recordings/<map name>.rrd)")
+    p.add_argument("--arch", choices=ARCHES, default="cpu", help="Taichi backend (default: cpu; gpu falls back to the CPU)")
+    p.add_argument("--out", type=Path, help="recording file (default: recordings/<map name>.rrd)")
     p.add_argument("--open", action="store_true", help="open the recording in the Rerun viewer")
-    p.add_argument("--speed", type=float, default=200.0, help="robot speed in px/s for the replay")
+    p.add_argument("--speed", type=float, default=200.0, help="robot speed for the replay, px/s (default: 200)")
     p.add_argument("--invert", action="store_true", help="dark pixels are free, light are obstacles")
-    p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    p.add_argument("--quiet", action="store_true", help="no progress and no summary")
     return p
 
 
-def find_map(name: str) -> Path:
-    path = Path(name)
-    if not path.exists() and not path.is_absolute() and len(path.parts) == 1 and (PROJECT / "maps" / name).exists():
-        return PROJECT / "maps" / name
-    return path
+class BadInput(Exception):
+    """Raised for anything the user must fix; the message is one line."""
+
+
+def joined_values(argv: list[str]) -> list[str]:
+    """``--start -1,5`` as ``--start=-1,5``, so a negative cell is a value, not an option."""
+    out, k = [], 0
+    while k < len(argv):
+        if argv[k] in VALUE_OPTIONS and k + 1 < len(argv):
+            out.append(f"{argv[k]}={argv[k + 1]}")
+            k += 2
+        else:
+            out.append(argv[k])
+            k += 1
+    return out
 
 
 def prepare(args):
-    """Everything that can be wrong with the input, checked before Taichi starts."""
-    from mnhs_taichi.planner import PlannerConfig
+    """Everything that can be wrong with the input, checked before Taichi starts: the config, the
+    map, the endpoints (by the planner itself), the output file."""
+    import dataclasses
+    import math
+    from pathlib import Path
 
-    config = PlannerConfig(alpha=args.alpha, beta=args.beta, population=args.population,
-                           generations=args.generations, elite=args.elite, crossover=args.crossover,
-                           mutation=args.mutation, radius=args.radius, monotone=args.monotone,
-                           stop=args.stop, planner=args.planner, seed_fraction=args.seed_fraction,
-                           refine=not args.no_refine)
-    if not (math.isfinite(args.speed) and args.speed > 0):
-        raise BadInput(f"--speed must be a positive number of px/s, got {args.speed}")
-    grid_map = load_map(find_map(args.map), invert=args.invert)
-    free = inflate(grid_map.free, config.radius)
-    for role, cell in (("start", args.start), ("goal", args.goal)):
-        if cell is not None:
-            check_cell(free, cell, role, grid_map.free)
-    if not free.any():
-        raise BadInput(f"--radius {config.radius}: no free cell is left on {grid_map.name} after inflation")
-    out = args.out or PROJECT / "recordings" / f"{grid_map.name}.rrd"
+    from mnhs_taichi import PlannerConfig, load_map
+    from mnhs_taichi.planning import make_planner
+
+    project = Path(__file__).resolve().parent
+    config = PlannerConfig(**{f.name: getattr(args, f.name) for f in dataclasses.fields(PlannerConfig)})
+    if args.seed < 0:
+        raise BadInput(f"--seed must be an integer >= 0, got {args.seed}")
+    low, high = SPEED_RANGE
+    if not (math.isfinite(args.speed) and low <= args.speed <= high):
+        raise BadInput(f"--speed must be a number of px/s in [{low:g}, {high:g}], got {args.speed:g}")
+    path = Path(args.map)
+    if not path.exists() and not path.is_absolute() and len(path.parts) == 1 and (project / "maps" / path).exists():
+        path = project / "maps" / path
+    grid_map = load_map(path, invert=args.invert)
+    out = args.out or project / "recordings" / f"{grid_map.name}.rrd"
     if out.suffix != ".rrd":
         raise BadInput(f"--out {out}: a recording file must end in .rrd")
     if out.exists() and not out.is_file():
         raise BadInput(f"--out {out}: exists and is not a file")
     if not out.parent.is_dir():
         raise BadInput(f"--out {out}: folder {out.parent} does not exist")
-    return grid_map, config, out
+    planner = make_planner(grid_map, args.start, args.goal, config, seed=args.seed)
+    return grid_map, config, planner, out
 
 
-class Progress:
-    """A progress bar on stderr while the planner runs (off when quiet or not a terminal)."""
+def summary(grid_map, result, arch: str, out) -> str:
+    import math
 
-    def __init__(self, total: int, enabled: bool):
-        self.bar = None
-        if enabled:
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=total, unit="gen", desc="planning", dynamic_ncols=True, leave=False)
-
-    def on_generation(self, snap) -> None:
-        if self.bar is not None:
-            best = snap.record.best
-            self.bar.set_postfix_str(f"best {best:.1f} px, feasible {snap.record.feasible_share:.0%}"
-                                     if math.isfinite(best) else "no feasible path yet")
-            self.bar.update(1)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-
-
-class Observers:
-    """Fan one planner notification out to several observers."""
-
-    def __init__(self, *observers):
-        self.observers = [o for o in observers if o is not None]
-
-    def __getattr__(self, name):
-        handlers = [getattr(o, name) for o in self.observers if hasattr(o, name)]
-        if not handlers:
-            raise AttributeError(name)
-        return lambda *args: [h(*args) for h in handlers]
-
-
-def summary(grid_map, result, arch: str, out: Path) -> str:
     config = result.config
     timings = result.timings
     stages = ", ".join(f"{k} {v:.2f}" for k, v in timings.items() if k != "total" and v >= 0.005)
     state = {"found": "found", "no path": "NO PATH FOUND", "interrupted": "interrupted"}[result.status.value]
     if result.feasible:
         length = f"length {result.length:.2f} px"
-        if math.isfinite(result.ea_length) and config.refine:
+        if math.isfinite(result.ea_length) and config.refine and result.ea_length != result.length:
             length += f" (EA best {result.ea_length:.2f} px before refinement)"
     else:
         length = "no collision-free path"
@@ -163,45 +135,64 @@ def summary(grid_map, result, arch: str, out: Path) -> str:
         f"result     {state}: {length}",
     ]
     if config.planner == "ea":
+        count = len(result.history)
         beta = f"beta {result.beta}" + (f" (grown from {config.beta})" if result.beta != config.beta else "")
-        lines.append(f"search     {len(result.history)} generations x {config.population} individuals, "
+        lines.append(f"search     {count} generation{'s' * (count != 1)} x {config.population} individuals, "
                      f"{beta}, alpha {config.alpha}")
-    elif result.search is not None:
-        lines.append(f"search     grid MNHS, alpha {config.alpha}: {result.search.expanded} cells expanded")
+    else:
+        lines.append(f"search     grid MNHS, alpha {config.alpha}: {result.expanded} cells expanded")
     lines.extend(f"note       {note}" for note in result.notes)
     lines.append(f"time       {timings['total']:.2f} s ({stages})")
     lines.append(f"recording  {out}")
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
-    try:
-        args = build_parser().parse_args(argv)
-        grid_map, config, out = prepare(args)
-        import mnhs_taichi
+def open_viewer(out) -> None:
+    """Start the Rerun viewer on the recording, or say in one line why it cannot start here."""
+    import os
+    import subprocess
 
-        arch = mnhs_taichi.init(args.arch) if config.planner == "ea" else "none (grid search)"
-    except (BadInput, MapError, EndpointError, BackendError, ValueError) as error:
-        print(f"app.py: error: {error}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        print(f"app.py: --open: no display here; open it elsewhere with: python -m rerun {out}", file=sys.stderr)
+        return
+    subprocess.Popen([sys.executable, "-m", "rerun", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
-    from mnhs_taichi.planner import PlanStatus, plan
-    from mnhs_taichi.recording import RerunRecorder
 
-    recorder = RerunRecorder(out, speed=args.speed, search=config.planner == "mnhs",
-                             run_id=f"{grid_map.name}/{args.seed}")
-    progress = Progress(config.generations, enabled=not args.quiet and sys.stderr.isatty()
-                        and config.planner == "ea")
+def run(argv) -> int:
+    from mnhs_taichi import EndpointError, MapError
+    from mnhs_taichi.recording import RecordingError, RerunRecorder
+    from mnhs_taichi.runtime import BackendError
+
     interrupted = []
 
     def on_interrupt(signum, frame):
         interrupted.append(signum)
         signal.signal(signal.SIGINT, signal.default_int_handler)  # a second Ctrl-C stops at once
 
+    try:
+        args = build_parser().parse_args(joined_values(list(sys.argv[1:] if argv is None else argv)))
+        grid_map, config, planner, out = prepare(args)
+        recorder = RerunRecorder(out, speed=args.speed)
+    except (BadInput, MapError, EndpointError, RecordingError, ValueError) as error:
+        print(f"app.py: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    try:
+        import mnhs_taichi
+
+        arch = mnhs_taichi.init(args.arch) if config.planner == "ea" else "none (grid search)"
+    except (BackendError, ValueError) as error:
+        recorder.abort()
+        print(f"app.py: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    from mnhs_taichi.events import Observers, PlanStatus
+    from mnhs_taichi.progress import Progress
+
+    recorder.context["arch"] = arch
+    progress = Progress(config.generations, enabled=not args.quiet and sys.stderr.isatty())
     previous = signal.signal(signal.SIGINT, on_interrupt)
     try:
-        result = plan(grid_map, start=args.start, goal=args.goal, config=config, seed=args.seed,
-                      recorder=Observers(recorder, progress), should_stop=lambda: bool(interrupted))
+        planner.observer = Observers(recorder, progress)
+        result = planner.run(should_stop=lambda: bool(interrupted))
     except BaseException:
         progress.close()
         recorder.abort()
@@ -213,11 +204,22 @@ def main(argv=None) -> int:
     if not args.quiet:
         print(summary(grid_map, result, arch, out))
     if args.open:
-        subprocess.Popen([sys.executable, "-m", "rerun", str(out)])
+        open_viewer(out)
     if result.status is PlanStatus.INTERRUPTED:
         return EXIT_INTERRUPTED
     return EXIT_FOUND if result.feasible else EXIT_NO_PATH
 
 
+def main(argv=None) -> int:
+    try:
+        return run(argv)
+    except KeyboardInterrupt:
+        print("app.py: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt:  # between main() returning and the exit
+        sys.exit(EXIT_INTERRUPTED)

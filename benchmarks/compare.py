@@ -31,11 +31,10 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests"))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from conftest import MOVINGAI, read_scenarios  # noqa: E402
+from mnhs_taichi.movingai import read_scenarios
+
+MOVINGAI = ROOT.parent / "shared" / "benchmarks" / "movingai"
 
 RESULTS = Path(__file__).resolve().parent / "results"
 PAPER_MAPS = ["no_obstacle", "one_obstacle", "complex_1", "complex_2", "far_gap", "switchback", "figure1_maze", "maze"]
@@ -62,8 +61,8 @@ def problems(quick: bool) -> list[Problem]:
         m = load_map(MOVINGAI / f"{name}.map")
         scen = read_scenarios(MOVINGAI / f"{name}.map.scen")
         for row in ([scen[-1]] if quick else [scen[-1], scen[int(len(scen) * 0.75)]]):
-            out.append(Problem(m, row["start"], row["goal"], row["optimal"],
-                               f"{name} {row['start']}->{row['goal']}"))
+            out.append(Problem(m, row.start, row.goal, row.optimal,
+                               f"{name} {row.start}->{row.goal}"))
     return out
 
 
@@ -195,8 +194,8 @@ def main() -> None:
 
     import mnhs_taichi
     from mnhs_taichi.geometry import path_length, validate_path
-    from mnhs_taichi.optimum import NotRectangles, any_angle_optimum
-    from mnhs_taichi.visibility import LineOfSight
+    from mnhs_taichi.oracles.rectangles import NotRectangles, any_angle_optimum
+    from mnhs_taichi.visibility import TaichiSight
 
     try:
         from ompl import util as ou
@@ -211,7 +210,7 @@ def main() -> None:
         planners = [p for p in planners if not p[0].startswith("Theta")]
     cases = problems(args.quick)
     warm = cases[0]
-    warm_sight = LineOfSight(warm.map.free)
+    warm_sight = TaichiSight(warm.map.free)
     for _, run, _ in planners:
         if run is not run_theta:
             try:
@@ -225,7 +224,7 @@ def main() -> None:
              "|---|---:|---:|---|---:|---:|---:|---|"]
     print("\n".join(lines), flush=True)
     for case in cases:
-        sight = LineOfSight(case.map.free)
+        sight = TaichiSight(case.map.free)
         rows = []
         for name, run, runs in planners:
             lengths, times, valid = [], [], True

@@ -21,8 +21,6 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "maps"))
 
 
 def numpy_sampling(free: np.ndarray, points: np.ndarray, step: float = 0.5) -> np.ndarray:
@@ -63,10 +61,10 @@ def timed(fn, repeat: int) -> float:
 def converged_population(free, count, n, rng):
     """Points near the optimal path of complex_1 (via the planner's own seed), like a late generation."""
     from mnhs_taichi.seeding import seed_path
-    from mnhs_taichi.visibility import LineOfSight
+    from mnhs_taichi.visibility import TaichiSight
 
     source, target = np.array([0.5, 0.5]), np.array([999.5, 999.5])
-    route = seed_path(LineOfSight(free), source, target).points
+    route = seed_path(TaichiSight(free), source, target).points
     along = np.concatenate([[0], np.cumsum(np.hypot(*np.diff(route, axis=0).T))])
     picks = np.sort(rng.uniform(0, along[-1], (count, n - 2)), axis=1)
     inner = np.stack([np.interp(picks, along, route[:, 0]), np.interp(picks, along, route[:, 1])], -1)
@@ -98,7 +96,11 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=30)
     args = parser.parse_args()
 
-    import generate
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("maps_generate", ROOT / "maps" / "generate.py")
+    generate = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(generate)
 
     import mnhs_taichi
     from mnhs_taichi.grid import clearance

@@ -10,19 +10,18 @@ checks every cost against the published optimum.
 import argparse
 import heapq
 import math
-import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests"))
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from conftest import MOVINGAI, movingai_tolerance, read_scenarios  # noqa: E402
-from mnhs_taichi.maps import load_map  # noqa: E402
-from mnhs_taichi.mnhs import mnhs_grid  # noqa: E402
+from mnhs_taichi.movingai import read_scenarios, tolerance
+
+MOVINGAI = ROOT.parent / "shared" / "benchmarks" / "movingai"
+from mnhs_taichi.maps import load_map
+from mnhs_taichi.mnhs import mnhs_grid
 
 MAPS = ["maze512-1-0", "maze512-4-0", "random512-10-0", "random512-25-0", "8room_000", "32room_000"]
 SQRT2 = math.sqrt(2.0)
@@ -72,16 +71,16 @@ def main() -> None:
     totals: dict[str, list[float]] = {}
     for name in MAPS:
         free = load_map(MOVINGAI / f"{name}.map").free
-        problems = sorted(read_scenarios(MOVINGAI / f"{name}.map.scen"), key=lambda p: p["optimal"])[-args.per_map:]
+        problems = sorted(read_scenarios(MOVINGAI / f"{name}.map.scen"), key=lambda p: p.optimal)[-args.per_map:]
         rows = {}
         t0 = time.perf_counter()
-        expanded = sum(heapq_astar(free, p["start"], p["goal"])[1] for p in problems)
+        expanded = sum(heapq_astar(free, p.start, p.goal)[1] for p in problems)
         rows["heapq A*"] = (time.perf_counter() - t0, expanded, True)
         for alpha in (1, 2, 3):
             t0 = time.perf_counter()
-            results = [mnhs_grid(free, p["start"], p["goal"], alpha=alpha) for p in problems]
+            results = [mnhs_grid(free, p.start, p.goal, alpha=alpha) for p in problems]
             elapsed = time.perf_counter() - t0
-            exact = all(abs(r.cost - p["optimal"]) <= movingai_tolerance(p["optimal"]) for r, p in zip(results, problems))
+            exact = all(abs(r.cost - p.optimal) <= tolerance(p.optimal) for r, p in zip(results, problems))
             rows[f"MNHS alpha={alpha}"] = (elapsed, sum(r.expanded for r in results), exact)
         base = rows["heapq A*"][0]
         for planner, (elapsed, expanded, exact) in rows.items():

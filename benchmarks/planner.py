@@ -7,14 +7,12 @@ Tables (markdown) on stdout and in ``benchmarks/results/planner.md``; plots in
 """
 
 import argparse
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 RESULTS = Path(__file__).resolve().parent / "results"
 STAGES = ("prepare", "seed", "kernel", "mnhs", "ea", "refine", "validate")
 
@@ -42,7 +40,7 @@ def main() -> None:
 
     import mnhs_taichi
     from mnhs_taichi import GridMap, PlannerConfig, load_map
-    from mnhs_taichi.optimum import NotRectangles, any_angle_optimum
+    from mnhs_taichi.oracles.rectangles import NotRectangles, any_angle_optimum
 
     arch = mnhs_taichi.init("cpu")
     out = [f"# planner benchmark (Taichi {arch}, median of {args.runs} warm runs, paper defaults)", "",

@@ -12,14 +12,14 @@ import math
 
 import numpy as np
 
-from mnhs_taichi.visibility import LineOfSight
+from mnhs_taichi.visibility import TaichiSight
 
 SQRT2 = math.sqrt(2.0)
 MOVES = [(1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
          (1, 1, SQRT2), (1, -1, SQRT2), (-1, 1, SQRT2), (-1, -1, SQRT2)]
 
 
-def theta_star(sight: LineOfSight, start: tuple[int, int], goal: tuple[int, int]) -> tuple[np.ndarray, int]:
+def theta_star(sight: TaichiSight, start: tuple[int, int], goal: tuple[int, int]) -> tuple[np.ndarray, int]:
     """Path (K, 2) of cell-centre points px from ``start`` to ``goal`` cells (x, y), and expansions."""
     free = sight.free
     height, width = free.shape

@@ -5,20 +5,29 @@ Robotic Path Planning". Importing the package does not import Taichi: it starts 
 at the first kernel call, or on the backend given to :func:`init`.
 """
 
-from mnhs_taichi.grid import EndpointError, inflate
-from mnhs_taichi.maps import GridMap, MapError, load_map
+from mnhs_taichi.config import ConfigError, PlannerConfig
+from mnhs_taichi.errors import EndpointError, MapError
+from mnhs_taichi.events import GenerationRecord, Observers, PlanResult, PlanStatus, Problem, Snapshot
+from mnhs_taichi.grid import inflate
+from mnhs_taichi.maps import GridMap, load_map
 from mnhs_taichi.runtime import BackendError, init
+from mnhs_taichi.sight import ReferenceSight
 
 __all__ = [
-    "BackendError", "EndpointError", "GridMap", "MapError", "PlanResult", "PlanStatus", "PlannerConfig",
-    "inflate", "init", "load_map", "plan",
+    "BackendError", "ConfigError", "EndpointError", "GenerationRecord", "GridMap", "MapError", "Observers",
+    "PlanResult", "PlanStatus", "Planner", "PlannerConfig", "Problem", "ReferenceSight", "Snapshot", "inflate",
+    "init", "load_map", "make_planner", "plan",
 ]
 
 
 def __getattr__(name):
-    # The planner pulls in the EA and MNHS; keep `import mnhs_taichi` light for the command line.
-    if name in ("plan", "PlannerConfig", "PlanResult", "PlanStatus"):
-        from mnhs_taichi import planner
+    # The engine pulls in the EA and MNHS; keep `import mnhs_taichi` light for the command line.
+    if name == "Planner":
+        from mnhs_taichi.planner import Planner
 
-        return getattr(planner, name)
+        return Planner
+    if name in ("plan", "make_planner"):
+        from mnhs_taichi import planning
+
+        return getattr(planning, name)
     raise AttributeError(f"module 'mnhs_taichi' has no attribute {name!r}")

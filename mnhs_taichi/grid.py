@@ -2,9 +2,8 @@
 
 import numpy as np
 
-
-class EndpointError(ValueError):
-    """A start or goal that is off the map or not in free space."""
+from mnhs_taichi.errors import EndpointError
+from mnhs_taichi.maps import GridMap
 
 
 def inflate(free: np.ndarray, radius: float) -> np.ndarray:
@@ -112,3 +111,40 @@ def clearance(free: np.ndarray) -> np.ndarray:
     padded = np.pad(np.asarray(free, dtype=np.uint8), 1, constant_values=0)
     distance = cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     return np.ascontiguousarray(distance[1:-1, 1:-1], dtype=np.float32)
+
+
+def as_grid_map(m) -> GridMap:
+    """A :class:`GridMap`, or a 2-D bool array as one (named "array")."""
+    if isinstance(m, GridMap):
+        return m
+    array = np.asarray(m)
+    if array.ndim != 2 or array.dtype != np.bool_ or 0 in array.shape:
+        raise ValueError(f"the map must be a GridMap or a non-empty 2-D bool array, got {array.dtype} "
+                         f"{array.shape}")
+    return GridMap(free=array, name="array")
+
+
+def connected(free: np.ndarray, a, b) -> bool:
+    """Can a point robot get from cell ``a`` to cell ``b`` (x, y) on ``free`` at all?
+
+    Free cells connect through a shared edge only: a shared corner alone touches the two other
+    cells, and where one of them is an obstacle that corner is closed (SPEC's corner rule). So the
+    4-connected components of the free cells (OpenCV) are exactly the reachable regions.
+    """
+    import cv2
+
+    (ax, ay), (bx, by) = a, b
+    if not (free[ay, ax] and free[by, bx]):
+        return False
+    _, labels = cv2.connectedComponents(np.asarray(free, dtype=np.uint8), connectivity=4, ltype=cv2.CV_32S)
+    return bool(labels[ay, ax] == labels[by, bx])
+
+
+def problem_grid(base_free: np.ndarray, radius: float, start=None, goal=None):
+    """The grid a planner plans on (obstacles grown by ``radius``) and the start and goal cells on it
+    (explicit ones checked, None -> the defaults). Raises :class:`EndpointError`."""
+    free = inflate(base_free, radius)
+    if radius > 0 and not free.any():
+        raise EndpointError(f"radius {radius:g}: no free cell is left on the map after inflation")
+    start, goal = resolve_endpoints(free, start, goal, base_free=base_free)
+    return free, start, goal

@@ -4,32 +4,17 @@ The grid is ``free[row, col]``, True = traversable (the paper's 1), False = obst
 Image pixels darker than ``threshold`` (default 128 of 255) are obstacles. This is the only module
 of the package that reads files.
 
-Moving AI format (Sturtevant 2012, ``../shared/benchmarks/movingai/README.md``)::
-
-    type octile
-    height H
-    width W
-    map
-    <H rows of W characters>   '.', 'G', 'S' free; '@', 'O', 'T', 'W' blocked
+Moving AI ``.map`` files are parsed by ``movingai.py``.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".pgm", ".ppm", ".pbm", ".tif", ".tiff")
-MOVINGAI_FREE = frozenset(".GS")
-MOVINGAI_BLOCKED = frozenset("@OTW")
-
-
-class MapError(ValueError):
-    """A map file that cannot be used; the message names the file and the problem."""
-
-    def __init__(self, path: str | Path, problem: str):
-        super().__init__(f"{path}: {problem}")
-        self.path = str(path)
-        self.problem = problem
+from mnhs_taichi.errors import MapError
+from mnhs_taichi.movingai import parse_map
+from mnhs_taichi.stdio import silenced_stderr
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,7 +23,6 @@ class GridMap:
 
     free: np.ndarray
     name: str = "map"
-    source: str = field(default="", compare=False)
 
     def __post_init__(self):
         free = np.ascontiguousarray(self.free, dtype=bool)
@@ -76,7 +60,7 @@ def load_map(path: str | Path, *, threshold: int = 128, invert: bool = False) ->
     if not 0 <= threshold <= 256:
         raise MapError(path, f"threshold {threshold} outside 0..256")
     if path.suffix.lower() == ".map":
-        free = _read_movingai(path)
+        free = parse_map(path)
         if invert:
             free = ~free
     else:
@@ -85,18 +69,19 @@ def load_map(path: str | Path, *, threshold: int = 128, invert: bool = False) ->
         raise MapError(path, "zero-size map")
     if not free.any():
         raise MapError(path, "the map has no free cell")
-    return GridMap(free=free, name=path.stem, source=str(path))
+    return GridMap(free=free, name=path.stem)
 
 
 def _read_image(path: Path, threshold: int, invert: bool) -> np.ndarray:
     import cv2
 
     data = np.fromfile(path, dtype=np.uint8)
-    # OpenCV logs its own decoder complaints on stderr; the MapError below says it in one line.
+    # OpenCV and libpng log their own decoder complaints; the MapError below says it in one line.
     level = cv2.utils.logging.getLogLevel()
     cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
     try:
-        image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+        with silenced_stderr():
+            image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
     finally:
         cv2.utils.logging.setLogLevel(level)
     if image is None:
@@ -126,46 +111,3 @@ def _to_gray8(image: np.ndarray) -> np.ndarray:
         white = np.full_like(image[:, :, :3], 255, dtype=np.float64)
         image = (image[:, :, :3] * alpha + white * (1.0 - alpha)).round().astype(np.uint8)
     return cv2.cvtColor(image[:, :, :3], cv2.COLOR_BGR2GRAY)
-
-
-def _read_movingai(path: Path) -> np.ndarray:
-    try:
-        text = path.read_text(encoding="ascii")
-    except UnicodeDecodeError:
-        raise MapError(path, "not a Moving AI map (non-ASCII bytes)") from None
-    lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
-    header: dict[str, str] = {}
-    body_start = None
-    for number, line in enumerate(lines):
-        words = line.split()
-        if not words:
-            continue
-        if words[0] == "map" and len(words) == 1:
-            body_start = number + 1
-            break
-        if len(words) != 2 or words[0] not in ("type", "height", "width"):
-            raise MapError(path, f"malformed .map header at line {number + 1}: {line.strip()!r}")
-        header[words[0]] = words[1]
-    missing = [key for key in ("type", "height", "width") if key not in header]
-    if body_start is None or missing:
-        raise MapError(path, f"malformed .map header: missing {', '.join(missing) or 'the map line'}")
-    try:
-        height, width = int(header["height"]), int(header["width"])
-    except ValueError:
-        raise MapError(path, "malformed .map header: height and width must be integers") from None
-    if height <= 0 or width <= 0:
-        raise MapError(path, f"zero-size map ({width}x{height})")
-    rows = lines[body_start:]
-    while rows and not rows[-1].strip():
-        rows.pop()
-    if len(rows) != height:
-        raise MapError(path, f"malformed .map: header says {height} rows, file has {len(rows)}")
-    free = np.zeros((height, width), dtype=bool)
-    for r, row in enumerate(rows):
-        if len(row) != width:
-            raise MapError(path, f"malformed .map row {r + 1}: {len(row)} characters, expected {width}")
-        unknown = set(row) - MOVINGAI_FREE - MOVINGAI_BLOCKED
-        if unknown:
-            raise MapError(path, f"malformed .map row {r + 1}: unknown terrain {''.join(sorted(unknown))!r}")
-        free[r] = [ch in MOVINGAI_FREE for ch in row]
-    return free

@@ -14,24 +14,21 @@ One search core, two front ends: :func:`mnhs_graph` on a dense adjacency matrix 
 graph; costs in px) and :func:`mnhs_grid` on the occupancy grid (4- or 8-connected, a diagonal move
 needs both orthogonal neighbours free as in the Moving AI benchmarks, costs 1 and sqrt(2) cells).
 
-The open list is one Python list kept sorted with ``bisect``, best entry last, so the band minima are
-found by bisection. Per-node state lives in flat arrays (lists of floats/ints shared by reference,
-a ``bytearray``), never in per-node objects.
+The search core is ``mnhs_core.py``.
 """
 
 import enum
 import math
-from bisect import bisect_left, bisect_right, insort
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from mnhs_taichi.mnhs_core import SearchInterrupted, _Search, _search  # noqa: F401  (SearchInterrupted: API)
+
 STOPS = ("optimal", "first")
 HEURISTICS = ("euclidean", "squared")
 SQRT2 = math.sqrt(2.0)
-
-_NEW, _OPEN, _CLOSED = 0, 1, 2
 
 
 class SearchStatus(enum.Enum):
@@ -62,120 +59,11 @@ class SearchResult:
         return self.status is SearchStatus.FOUND
 
 
-@dataclass
-class _Search:
-    path: list
-    cost: float
-    expanded: int
-    order: list
-    trace: list | None
-
-
 def _check(alpha: int, stop: str) -> None:
     if not (isinstance(alpha, (int, np.integer)) and alpha >= 1):
         raise ValueError(f"alpha (neurons) must be an integer >= 1, got {alpha!r}")
     if stop not in STOPS:
         raise ValueError(f"stop must be one of {STOPS}, got {stop!r}")
-
-
-def _take(frontier: list, alpha: int) -> list:
-    """Indices of the entries the neurons take this step: neuron 1 first, then bands 2..alpha."""
-    last = len(frontier) - 1
-    if alpha == 1 or last == 0:
-        return [last]
-    fmin = -frontier[last][0]
-    fmax = -frontier[0][0]
-    if fmax <= fmin:
-        return [last]
-    width = (fmax - fmin) / alpha
-    taken = [last]
-    for k in range(1, alpha):
-        lo = fmin + k * width
-        index = bisect_right(frontier, -lo, key=_neg_f) - 1
-        if index < 0 or index in taken:
-            continue
-        if k < alpha - 1 and -frontier[index][0] >= lo + width:
-            continue
-        taken.append(index)
-    return taken
-
-
-def _neg_f(entry: tuple) -> float:
-    return entry[0]
-
-
-def _search(source: int, target: int, size: int, expand: Callable[[int], Iterable[tuple[int, float]]],
-            heuristic: Callable[[int], float], alpha: int, stop: str, record: bool) -> _Search:
-    """The search core over nodes 0..size-1. Entries are ``(-f, g, -seq, node)``: best last."""
-    # Locals, not module globals, in the hot loop (a global lookup per neighbour is measurable).
-    NEW, OPEN, CLOSED = _NEW, _OPEN, _CLOSED
-    push, find = insort, bisect_left
-    g = [math.inf] * size
-    parent = [-1] * size
-    seq_of = [0] * size
-    state = bytearray(size)
-    g[source] = 0.0
-    frontier = [(-heuristic(source), 0.0, 0, source)]
-    state[source] = OPEN
-    order = [source]
-    trace = [] if record else None
-    seq = 1
-    expanded = 0
-    step = 0
-    found = False
-    while frontier:
-        if alpha == 1 or len(frontier) == 1:
-            node = frontier.pop()[3]
-            if node == target:
-                found = True
-                break
-            state[node] = CLOSED
-            taken = (node,)
-        else:
-            indices = _take(frontier, alpha)
-            taken = [frontier[i][3] for i in indices]
-            if taken[0] == target or (stop == "first" and target in taken):
-                found = True
-                break
-            if target in taken:
-                # Only neuron 1 may end an optimal search; the goal waits in the open list for it.
-                indices.pop(taken.index(target))
-                taken.remove(target)
-            for i in sorted(indices, reverse=True):
-                del frontier[i]
-            for node in taken:
-                state[node] = CLOSED
-        for neuron, node in enumerate(taken):
-            if state[node] != CLOSED:
-                continue  # an earlier neuron of this step re-opened it with a better g
-            expanded += 1
-            if record:
-                trace.append((step, neuron, node))
-            g_node = g[node]
-            for nb, cost in expand(node):
-                g_new = g_node + cost
-                g_old = g[nb]
-                if g_new >= g_old:
-                    continue
-                nb_state = state[nb]
-                if nb_state == OPEN:
-                    old = (-(g_old + heuristic(nb)), g_old, -seq_of[nb], nb)
-                    del frontier[find(frontier, old)]
-                elif nb_state == NEW:
-                    order.append(nb)
-                g[nb] = g_new
-                parent[nb] = node
-                state[nb] = OPEN
-                seq_of[nb] = seq
-                push(frontier, (-(g_new + heuristic(nb)), g_new, -seq, nb))
-                seq += 1
-        step += 1
-    if not found:
-        return _Search([], math.inf, expanded, order, trace)
-    path = [target]
-    while path[-1] != source:
-        path.append(parent[path[-1]])
-    return _Search(path[::-1], g[target], expanded, order, trace)
 
 
 def mnhs_graph(adj: np.ndarray, coords: np.ndarray, source: int, target: int, alpha: int = 2,
@@ -224,12 +112,14 @@ def _result(found: _Search, path: np.ndarray, order: np.ndarray, trace) -> Searc
 
 
 def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int = 8,
-              heuristic: str = "euclidean", stop: str = "optimal", record: bool = False) -> SearchResult:
+              heuristic: str = "euclidean", stop: str = "optimal", record: bool = False,
+              interrupt: Callable[[], bool] | None = None) -> SearchResult:
     """MNHS on the occupancy grid ``free`` (H, W) bool from cell ``start`` to ``goal`` (x, y).
 
     Moves cost 1 (straight) and sqrt(2) (diagonal, only when both orthogonal neighbours are free).
     ``heuristic="euclidean"`` is admissible; ``"squared"`` (the paper's maze example) is not.
-    ``.path`` and ``.order`` are (K, 2) int cells (x, y); the cost is in cells.
+    ``.path`` and ``.order`` are (K, 2) int cells (x, y); the cost is in cells. ``interrupt``: polled
+    every 1024 steps, :class:`SearchInterrupted` when it returns True.
     """
     _check(alpha, stop)
     if connectivity not in (4, 8):
@@ -266,7 +156,7 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
 
     source = (start[1] + 1) * stride + start[0] + 1
     target = goal_y * stride + goal_x
-    found = _search(source, target, len(cells), expand, h, alpha, stop, record)
+    found = _search(source, target, len(cells), expand, h, alpha, stop, record, interrupt)
 
     def to_cells(nodes) -> np.ndarray:
         nodes = np.asarray(nodes, dtype=np.int64)

@@ -1,20 +1,24 @@
-"""The Rerun recording: an observer of the planner that writes every generation to a ``.rrd`` file.
+"""The Rerun recording: an observer of the planners that writes every generation to a ``.rrd`` file.
 
 Layout (SPEC, "Recording layout"), timeline ``generation``: ``map`` (occupancy image, static),
 ``map/start``, ``map/goal``, ``config`` (static); per generation ``map/population``,
 ``map/best/waypoints``, ``map/best/edges``, ``map/best/path``, ``fitness/best``, ``fitness/mean``,
-``stats/feasible_share``; after planning, ``map/robot`` drives the final path on timeline
-``sim_time`` (seconds). With the grid planner (``planner="mnhs"``) the search itself is recorded on
-timeline ``search_step``: ``map/search/neuron_<k>`` holds the cells neuron k expanded, and the map
-view accumulates them, as the paper's figure 1(b) numbers them.
+``stats/feasible_share``; at the end ``map/final/path``, the reported path, and ``map/robot``
+driving it on timeline ``sim_time`` (seconds). With the grid planner (``planner="mnhs"``) the
+search is recorded on timeline ``search_step``: ``map/search/neuron_<k>`` holds the cells neuron k
+expanded, and the map view accumulates them, as the paper's figure 1(b) numbers them.
 
-The file is written through an explicit ``rr.RecordingStream`` to ``<path>.tmp`` and moved into place
-only by :meth:`RerunRecorder.close`, so an earlier good recording is never replaced by a broken one.
+The recorder only listens: the blueprint is chosen from the problem it is told about, and every
+run gets a recording id of its own. The file is written to a temporary file of this process in the
+target's folder and moved into place by :meth:`RerunRecorder.close` (an atomic replace), so an
+earlier good recording is never replaced by a broken one and concurrent runs on one target leave one
+complete recording: the last to finish.
 """
 
 import json
 import math
 import os
+import tempfile
 import uuid
 from dataclasses import asdict
 from pathlib import Path
@@ -27,6 +31,7 @@ COLOURS = {
     "waypoints": (255, 190, 0, 255),
     "edges": (60, 190, 110, 150),
     "path": (235, 40, 60, 255),
+    "final": (255, 60, 30, 255),
     "start": (40, 200, 70, 255),
     "goal": (220, 40, 220, 255),
     "robot": (255, 140, 0, 255),
@@ -34,7 +39,10 @@ COLOURS = {
 NEURON_COLOURS = [(235, 60, 60), (60, 120, 235), (40, 180, 90), (230, 160, 20), (160, 70, 210), (20, 180, 190)]
 SIM_FPS = 30.0
 MAX_SIM_FRAMES = 3000
-MAX_SEARCH_FRAMES = 400
+
+
+class RecordingError(OSError):
+    """The recording cannot be written where it was asked for; the message is one line."""
 
 
 def map_image(base_free: np.ndarray, free: np.ndarray) -> np.ndarray:
@@ -45,43 +53,54 @@ def map_image(base_free: np.ndarray, free: np.ndarray) -> np.ndarray:
     return image
 
 
-def blueprint(search: bool = False):
-    """The map view beside the fitness plot (and stats and config below it)."""
+def blueprint(planner: str = "ea"):
+    """The map view beside the plots of what this planner produces, and the config below them."""
     import rerun.blueprint as rrb
 
-    map_view = rrb.Spatial2DView(origin="map", name="map")
-    if search:
-        map_view = rrb.Spatial2DView(
-            origin="map", name="map",
-            time_ranges=rrb.VisibleTimeRange("search_step", start=rrb.TimeRangeBoundary.infinite(),
-                                             end=rrb.TimeRangeBoundary.cursor_relative()))
+    config = rrb.TextDocumentView(origin="config", name="config")
+    if planner == "mnhs":
+        whole_search = rrb.VisibleTimeRange("search_step", start=rrb.TimeRangeBoundary.infinite(),
+                                            end=rrb.TimeRangeBoundary.cursor_relative())
+        map_view = rrb.Spatial2DView(origin="map", name="map", time_ranges=whole_search)
+        return rrb.Blueprint(rrb.Horizontal(map_view, config, column_shares=[3, 1]), collapse_panels=True)
     side = rrb.Vertical(
         rrb.TimeSeriesView(origin="fitness", name="path length (px)"),
         rrb.TimeSeriesView(origin="stats", name="feasible share"),
-        rrb.TextDocumentView(origin="config", name="config"),
+        config,
         row_shares=[3, 2, 2],
     )
+    map_view = rrb.Spatial2DView(origin="map", name="map")
     return rrb.Blueprint(rrb.Horizontal(map_view, side, column_shares=[3, 2]), collapse_panels=True)
 
 
 class RerunRecorder:
-    """Planner observer writing the recording to ``path``; call :meth:`close` (or :meth:`abort`)."""
+    """Planner observer writing the recording to ``path``; call :meth:`close` (or :meth:`abort`).
 
-    def __init__(self, path: str | Path, *, speed: float = 200.0, search: bool = False, run_id: str = ""):
+    ``speed``: the robot's replay speed, px/s; ``context``: more entries for the ``config`` text (the
+    backend, say). Raises :class:`RecordingError` when the target's folder cannot be written.
+    """
+
+    def __init__(self, path: str | Path, *, speed: float = 200.0, context: dict | None = None):
         import rerun as rr
 
         self.rr = rr
         self.path = Path(path)
-        self.tmp = self.path.with_name(self.path.name + ".tmp")
+        try:
+            handle, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent)
+        except OSError as error:
+            raise RecordingError(f"{self.path}: cannot write in {self.path.parent}: {error.strerror}") from None
+        os.close(handle)
+        self.tmp = Path(tmp)
         self.speed = float(speed)
-        recording_id = uuid.uuid5(uuid.NAMESPACE_URL, f"mnhs-taichi/{run_id or self.path.name}")
-        self.rec = rr.RecordingStream("mnhs_taichi", recording_id=recording_id)
-        self.rec.save(str(self.tmp), default_blueprint=blueprint(search))
+        self.context = dict(context or {})
+        self.rec = rr.RecordingStream("mnhs_taichi", recording_id=uuid.uuid4())
+        self.rec.save(str(self.tmp))
         self.radius = 0.0
         self.generations = 0
 
     def on_start(self, problem) -> None:
         rr, rec = self.rr, self.rec
+        rec.send_blueprint(blueprint(problem.config.planner), make_active=True, make_default=True)
         self.radius = float(problem.config.radius)
         rec.log("map", rr.Image(map_image(problem.base_free, problem.free)), static=True)
         rec.log("map/start", rr.Points2D([problem.source], radii=[8.0], colors=[COLOURS["start"]],
@@ -89,7 +108,8 @@ class RerunRecorder:
         rec.log("map/goal", rr.Points2D([problem.target], radii=[8.0], colors=[COLOURS["goal"]],
                                         labels=["goal"]), static=True)
         config = {"map": problem.name, "seed": problem.seed, "start": list(problem.start),
-                  "goal": list(problem.goal), "effective_beta": problem.beta, **asdict(problem.config)}
+                  "goal": list(problem.goal), "effective_beta": problem.beta, **asdict(problem.config),
+                  "speed": self.speed, **self.context}
         text = "```json\n" + json.dumps(config, indent=2) + "\n```"
         rec.log("config", rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN), static=True)
 
@@ -109,23 +129,30 @@ class RerunRecorder:
                 rec.log(entity, rr.Scalars([value]))
         self.generations += 1
 
+    def on_search_step(self, frame) -> None:
+        rr, rec = self.rr, self.rec
+        rec.set_time("search_step", sequence=frame.step)
+        for neuron, cells in enumerate(frame.cells):
+            if len(cells):
+                colour = NEURON_COLOURS[neuron % len(NEURON_COLOURS)]
+                rec.log(f"map/search/neuron_{neuron + 1}", rr.Points2D(cells + 0.5, radii=0.5, colors=[colour]))
+
     def on_finish(self, result) -> None:
-        if result.search is not None and result.search.trace is not None:
-            self._log_search(result.search.trace)
-        if result.feasible:
-            if result.history:
-                # The final, refined path as the last generation's view shows it.
-                self.rec.set_time("generation", sequence=result.history[-1].generation)
-                self.rec.log("map/best/path", self.rr.LineStrips2D([result.path], radii=3.0,
-                                                                   colors=[COLOURS["path"]]))
-            else:
-                self.rec.log("map/best/path", self.rr.LineStrips2D([result.path], radii=3.0,
-                                                                   colors=[COLOURS["path"]]), static=True)
-            self._drive(result.path)
+        if not result.feasible:
+            return
+        final = self.rr.LineStrips2D([result.path], radii=3.5, colors=[COLOURS["final"]])
+        if result.history:
+            # It appears with the last generation, the EA's own paths stay as they were.
+            self.rec.set_time("generation", sequence=result.history[-1].generation)
+            self.rec.log("map/final/path", final)
+        else:
+            self.rec.log("map/final/path", final, static=True)
+        self._drive(result.path)
 
     def _drive(self, path: np.ndarray) -> None:
-        """The robot, a disc of the robot radius, drives ``path`` at ``speed`` px/s on ``sim_time``."""
-        rr, rec = self.rr, self.rec
+        """The robot, a disc of the robot radius, drives ``path`` at ``speed`` px/s on ``sim_time``
+        only (one column, stamped with no other timeline)."""
+        rr = self.rr
         steps = np.hypot(*np.diff(path, axis=0).T)
         along = np.concatenate([[0.0], np.cumsum(steps)])
         duration = along[-1] / self.speed
@@ -134,25 +161,10 @@ class RerunRecorder:
         distance = times * self.speed
         xy = np.stack([np.interp(distance, along, path[:, 0]), np.interp(distance, along, path[:, 1])], axis=1)
         radius = max(self.radius, 4.0)
-        for t, p in zip(times, xy):
-            rec.set_time("sim_time", duration=float(t))
-            rec.log("map/robot", rr.Points2D([p], radii=[radius], colors=[COLOURS["robot"]]))
-
-    def _log_search(self, trace: np.ndarray) -> None:
-        """Grid MNHS expansions (step, neuron, x, y) in at most MAX_SEARCH_FRAMES batches."""
-        rr, rec = self.rr, self.rec
-        if len(trace) == 0:
-            return
-        steps = trace[:, 0]
-        edges = np.unique(np.linspace(0, steps.max() + 1, min(MAX_SEARCH_FRAMES, steps.max() + 1) + 1).astype(int))
-        batch = np.searchsorted(edges, steps, side="right") - 1
-        for frame in range(len(edges) - 1):
-            rows = trace[batch == frame]
-            rec.set_time("search_step", sequence=int(edges[frame]))
-            for neuron in np.unique(rows[:, 1]):
-                cells = rows[rows[:, 1] == neuron][:, 2:] + 0.5
-                colour = NEURON_COLOURS[int(neuron) % len(NEURON_COLOURS)]
-                rec.log(f"map/search/neuron_{int(neuron) + 1}", rr.Points2D(cells, radii=0.5, colors=[colour]))
+        self.rec.send_columns(
+            "map/robot", indexes=[rr.TimeColumn("sim_time", duration=times)],
+            columns=rr.Points2D.columns(positions=xy, radii=np.full(frames, radius),
+                                        colors=np.tile(COLOURS["robot"], (frames, 1))))
 
     def close(self) -> Path:
         """Finish the file and move it into place (atomically replacing an older one)."""

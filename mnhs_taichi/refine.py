@@ -20,7 +20,7 @@ float64 reference, so the result is a valid path and never longer than the input
 import numpy as np
 
 from mnhs_taichi.geometry import path_length, segment_blocked
-from mnhs_taichi.visibility import LineOfSight
+from mnhs_taichi.sight import Sight
 
 CORNER_OFFSET = 2e-3
 _STEPS = 48
@@ -35,7 +35,7 @@ def _free(free, a, b) -> bool:
     return not segment_blocked(free, a, b)
 
 
-def shortcut(sight: LineOfSight, path: np.ndarray, lookahead: int = _LOOKAHEAD) -> np.ndarray:
+def shortcut(sight: Sight, path: np.ndarray, lookahead: int = _LOOKAHEAD) -> np.ndarray:
     """Join each kept waypoint to the farthest later one in line of sight, keeping the ends (string
     pulling); the kernel proposes, float64 confirms. Consecutive waypoints must see each other.
     Each waypoint looks ahead at most ``lookahead`` waypoints (long maze routes have thousands)."""
@@ -63,7 +63,7 @@ def _first_confirmed(ok: np.ndarray, candidates: np.ndarray, check) -> np.ndarra
     return None
 
 
-def _cut_all(sight: LineOfSight, path: np.ndarray) -> np.ndarray:
+def _cut_all(sight: Sight, path: np.ndarray) -> np.ndarray:
     inner = np.arange(1, len(path) - 1)
     if len(inner) == 0:
         return path
@@ -81,7 +81,7 @@ def _cut_all(sight: LineOfSight, path: np.ndarray) -> np.ndarray:
     return np.asarray(out)
 
 
-def _slide_all(sight: LineOfSight, path: np.ndarray, inner: np.ndarray) -> None:
+def _slide_all(sight: Sight, path: np.ndarray, inner: np.ndarray) -> None:
     """Move path[i] (i in ``inner``, none adjacent) toward its neighbours' chord, in place."""
     steps = np.linspace(1.0, 0.0, _STEPS)[:-1]
     a, p, b = path[inner - 1], path[inner], path[inner + 1]
@@ -119,7 +119,7 @@ def _corners_near(free: np.ndarray, p: np.ndarray) -> np.ndarray:
     return points[convex]
 
 
-def _snap_all(sight: LineOfSight, path: np.ndarray, inner: np.ndarray) -> None:
+def _snap_all(sight: Sight, path: np.ndarray, inner: np.ndarray) -> None:
     """Move path[i] onto the nearby offset corner that shortens a-p-b most, in place."""
     owners, candidates = [], []
     for n, i in enumerate(inner):
@@ -145,7 +145,7 @@ def _snap_all(sight: LineOfSight, path: np.ndarray, inner: np.ndarray) -> None:
             path[i] = moved
 
 
-def refine(sight: LineOfSight, path: np.ndarray, rounds: int = _ROUNDS) -> np.ndarray:
+def refine(sight: Sight, path: np.ndarray, rounds: int = _ROUNDS) -> np.ndarray:
     """A taut version of the free polyline ``path`` (K, 2) px on ``sight.free``: same ends, never
     longer, still free by the float64 reference."""
     path = np.asarray(path, dtype=np.float64)
@@ -164,3 +164,4 @@ def refine(sight: LineOfSight, path: np.ndarray, rounds: int = _ROUNDS) -> np.nd
         if before - path_length(path) < _TOLERANCE * max(before, 1.0):
             break
     return path
+

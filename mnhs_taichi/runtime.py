@@ -8,7 +8,9 @@ cache is on, so a second process reuses the compiled kernels instead of compilin
 import contextlib
 import io
 import os
-import sys
+import warnings
+
+from mnhs_taichi.stdio import silenced_stderr
 
 ARCHES = ("cpu", "gpu", "cuda", "vulkan")
 
@@ -21,41 +23,37 @@ class BackendError(RuntimeError):
 
 @contextlib.contextmanager
 def _quiet_stdout():
-    """Keep Taichi's banner and start-up lines off stdout (the app's own output lives there)."""
-    os.environ.setdefault("TI_ENABLE_PYBUF", "0")
-    with contextlib.redirect_stdout(io.StringIO()):
-        yield
+    """Keep Taichi's banner and start-up lines off stdout (the app's own output lives there).
 
-
-@contextlib.contextmanager
-def _quiet_stderr_fd():
-    """Taichi's C++ logger writes straight to fd 2 (e.g. "libcuda.so lib not found" while probing)."""
-    sys.stderr.flush()
-    saved = os.dup(2)
+    While stdout is redirected, Taichi's import would take this for a notebook and wrap every kernel
+    call to flush a print buffer; TI_ENABLE_PYBUF=0 says otherwise, for the import alone."""
+    saved = os.environ.get("TI_ENABLE_PYBUF")
+    os.environ["TI_ENABLE_PYBUF"] = "0"
     try:
-        with open(os.devnull, "w") as sink:
-            os.dup2(sink.fileno(), 2)
+        with contextlib.redirect_stdout(io.StringIO()):
             yield
     finally:
-        os.dup2(saved, 2)
-        os.close(saved)
+        if saved is None:
+            os.environ.pop("TI_ENABLE_PYBUF", None)
+        else:
+            os.environ["TI_ENABLE_PYBUF"] = saved
 
 
 def init(arch: str = "cpu", *, debug: bool = False) -> str:
     """Start Taichi on ``arch`` once; returns the backend it runs on (``x64``, ``cuda``, ...).
 
-    Calling again with the same ``arch`` does nothing; another ``arch`` restarts Taichi on it.
+    Calling again with the same ``arch`` and ``debug`` does nothing; anything else restarts Taichi.
     """
     if arch not in ARCHES:
         raise ValueError(f"arch must be one of {', '.join(ARCHES)}, got {arch!r}")
-    if _started.get("requested") == arch:
+    if _started.get("requested") == (arch, debug):
         return _started["running"]
     with _quiet_stdout():
         import taichi as ti
     from taichi.lang.misc import is_arch_supported
 
     wanted = {"cpu": ti.cpu, "gpu": ti.gpu, "cuda": ti.cuda, "vulkan": ti.vulkan}[arch]
-    with _quiet_stderr_fd():
+    with silenced_stderr():
         available = {name: is_arch_supported(a) for name, a in (("cuda", ti.cuda), ("vulkan", ti.vulkan))}
     if arch in ("cuda", "vulkan") and not available[arch]:
         raise BackendError(f"arch {arch!r}: no {arch.upper()} device or driver on this machine")
@@ -65,8 +63,8 @@ def init(arch: str = "cpu", *, debug: bool = False) -> str:
         ti.init(arch=wanted, offline_cache=True, debug=debug, log_level=ti.ERROR)
     running = ti.lang.impl.current_cfg().arch.name
     if arch == "gpu" and running in ("x64", "arm64"):
-        print("warning: --arch gpu: no GPU backend available, running on the CPU", file=sys.stderr)
-    _started.update(requested=arch, running=running)
+        warnings.warn("arch gpu: no GPU backend available, running on the CPU", RuntimeWarning, stacklevel=2)
+    _started.update(requested=(arch, debug), running=running)
     return running
 
 
@@ -74,7 +72,3 @@ def ensure_started() -> str:
     """Start Taichi on the CPU unless it already runs; returns the running backend."""
     return _started["running"] if _started else init("cpu")
 
-
-def running_arch() -> str | None:
-    """The backend Taichi runs on, or None before it starts."""
-    return _started.get("running")

@@ -5,34 +5,38 @@ nothing to climb while no individual is feasible. So before the EA starts, grid 
 search as on an individual's graph) runs on a coarse copy of the map: a coarse cell of ``k x k`` px
 is free only when all its pixels are, so every coarse move is a free segment on the real map. The
 coarse path is then string-pulled (``refine.shortcut``: each waypoint joined to the farthest later
-one in line of sight), which leaves the few waypoints where the route turns. Those seed part of the population,
-and when they are more than ``beta``, ``beta`` grows to fit them. The EA and MNHS then optimise as
-usual; the random individuals still compete.
+one in line of sight), which leaves the few waypoints where the route turns. Those seed part of the
+population (:func:`seeded_individuals`), and when they are more than ``beta``, ``beta`` grows to fit
+them (:func:`grown_beta`). The EA and MNHS then optimise as usual; the random individuals still
+compete.
 
 ``k`` is chosen so the coarse grid has at most ``COARSE_CELLS`` cells on its long side, and halves
 down to 1 (the map itself) when the coarse grid closes a narrow corridor.
 """
 
+import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from mnhs_taichi import ea
 from mnhs_taichi.mnhs import mnhs_grid
 from mnhs_taichi.refine import shortcut
-from mnhs_taichi.visibility import LineOfSight
+from mnhs_taichi.sight import Sight
 
 COARSE_CELLS = 192
+GROWTH = 1.25
 _PULL_WINDOW = 512
 _ENDPOINT_CANDIDATES = 64
+_JITTER = 2.0
 
 
 @dataclass(frozen=True)
 class SeedPath:
-    """A free polyline from start to goal (``points`` (K, 2) px) and the interior ``waypoints``."""
+    """A free polyline from start to goal (``points`` (K, 2) px) and its interior ``waypoints``."""
 
     points: np.ndarray
-    factor: int
-    expanded: int
 
     @property
     def waypoints(self) -> np.ndarray:
@@ -48,7 +52,7 @@ def coarse_grid(free: np.ndarray, factor: int) -> np.ndarray:
     return padded.reshape(rows, factor, cols, factor).all(axis=(1, 3))
 
 
-def _attach(sight: LineOfSight, coarse: np.ndarray, factor: int, point: np.ndarray) -> tuple[int, int] | None:
+def _attach(sight: Sight, coarse: np.ndarray, factor: int, point: np.ndarray) -> tuple[int, int] | None:
     """The coarse cell (x, y) for ``point``: its own when free, else the nearest visible free one."""
     x, y = int(point[0] // factor), int(point[1] // factor)
     if coarse[y, x]:
@@ -61,24 +65,69 @@ def _attach(sight: LineOfSight, coarse: np.ndarray, factor: int, point: np.ndarr
     return (int(cols[hits[0]]), int(rows[hits[0]])) if len(hits) else None
 
 
-def seed_path(sight: LineOfSight, start: np.ndarray, goal: np.ndarray, alpha: int = 1) -> SeedPath | None:
-    """A string-pulled free path start -> goal (px) on ``sight.free``, or None when the goal is unreachable.
+def seed_path(sight: Sight, start: np.ndarray, goal: np.ndarray, alpha: int = 1,
+              interrupt: Callable[[], bool] | None = None) -> SeedPath | None:
+    """A string-pulled free path start -> goal (px) on ``sight.free``, or None when none is found.
 
     One neuron by default (A*): the seed needs only a route, and every extra neuron multiplies the
-    cells a grid search expands (``benchmarks/mnhs.py`` measures by how much)."""
+    cells a grid search expands (``benchmarks/mnhs.py`` measures by how much). ``interrupt`` is
+    handed to the grid search (:class:`~mnhs_taichi.mnhs.SearchInterrupted`)."""
     free = sight.free
     factor = max(1, int(np.ceil(max(free.shape) / COARSE_CELLS)))
-    expanded = 0
     while True:
         coarse = coarse_grid(free, factor)
         ends = [_attach(sight, coarse, factor, p) for p in (start, goal)]
         if None not in ends:
-            found = mnhs_grid(coarse, ends[0], ends[1], alpha=alpha, connectivity=8)
-            expanded += found.expanded
+            found = mnhs_grid(coarse, ends[0], ends[1], alpha=alpha, connectivity=8, interrupt=interrupt)
             if found.found:
                 centres = (found.path.astype(np.float64) + 0.5) * factor
                 polyline = np.concatenate([start[None], centres, goal[None]])
-                return SeedPath(shortcut(sight, polyline, lookahead=_PULL_WINDOW), factor, expanded)
+                return SeedPath(shortcut(sight, polyline, lookahead=_PULL_WINDOW))
         if factor == 1:
             return None
         factor //= 2
+
+
+def grown_beta(config, turns: int) -> tuple[int, str | None]:
+    """``beta`` grown to ``GROWTH`` times a seed path's ``turns`` waypoints, at most ``beta_max``
+    (when ``config.grow_beta``), and a note saying what was done."""
+    beta, beta_max = config.beta, config.beta_max
+    if not config.grow_beta or turns <= beta:
+        return beta, None
+    grown = max(beta, min(int(math.ceil(GROWTH * turns)), beta_max))
+    if turns > grown:
+        return grown, (f"the route needs {turns} waypoints, more than beta_max = {beta_max}: beta grown from "
+                       f"{beta} to {grown}; the EA cannot hold the route, so the seed path, refined, is the "
+                       "fallback")
+    return grown, f"beta grown from {beta} to {grown} to fit the seed path's {turns} waypoints"
+
+
+def first_population(frame: ea.Frame, config, beta: int, seed: np.ndarray | None,
+                     rng: np.random.Generator) -> np.ndarray:
+    """The first population (P, beta, 2): random, with ``config.seed_fraction`` of it seeded from
+    the free polyline ``seed`` (px) when there is one."""
+    population = ea.random_population(frame, config.population, beta, rng)
+    if seed is not None:
+        count = min(config.population, int(math.ceil(config.seed_fraction * config.population)))
+        population[:count] = seeded_individuals(frame, seed, count, beta, rng)
+    return population
+
+
+def seeded_individuals(frame: ea.Frame, polyline: np.ndarray, count: int, beta: int,
+                       rng: np.random.Generator) -> np.ndarray:
+    """``count`` individuals (count, beta, 2) in ``frame`` from a free polyline: its turning points,
+    the rest of the ``beta`` points spread along it; all but the first jittered by a few px."""
+    turns = polyline[1:-1]
+    spare = beta - len(turns)
+    segment_len = np.hypot(*np.diff(polyline, axis=0).T)
+    cumulative = np.concatenate([[0.0], np.cumsum(segment_len)])
+    individuals = []
+    for k in range(count):
+        along = np.sort(rng.uniform(0, cumulative[-1], size=max(spare, 0)))
+        extra = np.stack([np.interp(along, cumulative, polyline[:, 0]),
+                          np.interp(along, cumulative, polyline[:, 1])], 1)
+        points = np.concatenate([turns[:beta], extra]).reshape(beta, 2)
+        if k:
+            points = points + rng.normal(scale=_JITTER, size=points.shape)
+        individuals.append(frame.to_frame(points))
+    return ea.repair(frame, np.asarray(individuals))

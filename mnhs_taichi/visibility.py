@@ -1,6 +1,7 @@
-"""Kernel adapter: the line-of-sight kernels on one map, with Taichi started lazily.
+"""Kernel adapter: the line-of-sight kernels on one map behind the :class:`~mnhs_taichi.sight.Sight`
+protocol, with Taichi started lazily.
 
-:class:`LineOfSight` prepares a map once (the grid as uint8 without a copy, and its clearance field
+:class:`TaichiSight` prepares a map once (the grid as uint8 without a copy, and its clearance field
 for skipping open space) and then answers any number of kernel calls on it.
 """
 
@@ -10,8 +11,8 @@ from mnhs_taichi.grid import clearance
 from mnhs_taichi.runtime import ensure_started
 
 
-class LineOfSight:
-    """Line of sight on the grid ``free`` (H, W) bool, True = traversable."""
+class TaichiSight:
+    """Line of sight on the grid ``free`` (H, W) bool, True = traversable, by the Taichi kernels."""
 
     def __init__(self, free: np.ndarray):
         ensure_started()

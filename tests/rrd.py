@@ -42,3 +42,38 @@ def scalars(path: Path, entity: str) -> list[float]:
             column = [v[0] for v in batch.column("Scalars:scalars").to_pylist()]
             values.extend(v for _, v in sorted(zip(order, column)))
     return values
+
+
+def blueprint_views(path: Path) -> set[tuple[str, str]]:
+    """(view class, origin) of every view of the recording's blueprint, e.g. ("2D", "map")."""
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(str(path))
+    views = set()
+    for blueprint in reader.blueprints():
+        for chunk in reader.store(store=blueprint).stream().to_chunks():
+            batch = chunk.to_record_batch()
+            if "ViewBlueprint:class_identifier" in batch.schema.names:
+                kinds = batch.column("ViewBlueprint:class_identifier").to_pylist()
+                origins = batch.column("ViewBlueprint:space_origin").to_pylist()
+                views |= {(k[0], o[0]) for k, o in zip(kinds, origins)}
+    return views
+
+
+def recording_ids(path: Path) -> list[str]:
+    from rerun.chunk import RrdReader
+
+    return [str(entry.recording_id) for entry in RrdReader(str(path)).recordings()]
+
+
+def component(path: Path, entity: str, column: str) -> list:
+    """Every row's value of ``column`` (e.g. "Points2D:positions") logged to ``entity``, in file order."""
+    from rerun.chunk import RrdReader
+
+    values = []
+    for chunk in RrdReader(str(path)).store().stream().to_chunks():
+        if chunk.entity_path == entity:
+            batch = chunk.to_record_batch()
+            if column in batch.schema.names:
+                values.extend(batch.column(column).to_pylist())
+    return values

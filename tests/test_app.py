@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 import pytest
 from conftest import PROJECT
-from rrd import read_recording, scalars
+from rrd import blueprint_views, read_recording, scalars
 
 APP = PROJECT / "app.py"
 PER_GENERATION = ["/map/population", "/map/best/waypoints", "/map/best/edges", "/map/best/path",
@@ -47,26 +47,28 @@ def test_run_writes_every_entity_at_every_generation(small_map, tmp_path):
         assert rec[entity]["static"], entity
     for entity in PER_GENERATION:
         assert sorted(set(rec[entity]["timelines"]["generation"])) == list(range(6)), entity
-    # One row per generation, and the refined final path once more at the last generation.
-    assert rec["/map/best/path"]["timelines"]["generation"] == [0, 1, 2, 3, 4, 5, 5]
+    # One row per generation; the refined final path is an entity of its own, from the last generation on.
+    assert rec["/map/best/path"]["timelines"]["generation"] == [0, 1, 2, 3, 4, 5]
+    assert rec["/map/final/path"]["timelines"] == {"generation": [5]}
     assert rec["/map/population"]["timelines"]["generation"] == list(range(6))
+    assert set(rec["/map/robot"]["timelines"]) == {"sim_time"}
     robot = rec["/map/robot"]["timelines"]["sim_time"]
     assert len(robot) > 10 and robot[0] == 0 and robot == sorted(robot)
     assert rec["__blueprints__"] >= 1
     best = scalars(out, "/fitness/best")
     assert len(best) == 6 and all(b2 <= b1 + 1e-6 for b1, b2 in zip(best, best[1:]))  # elitism
-    assert not (tmp_path / "run.rrd.tmp").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.rrd"]
 
 
 def test_no_path_exits_1_and_still_records(small_map, tmp_path):
     out = tmp_path / "none.rrd"
     done = run_app("--map", small_map / "walled.png", "--generations", 3, "--population", 10, "--out", out)
     assert done.returncode == 1, done.stderr
-    assert "NO PATH FOUND" in done.stdout
+    assert "NO PATH FOUND" in done.stdout and "start and goal are not connected" in done.stdout
     rec = read_recording(out)
-    assert rec["/stats/feasible_share"]["timelines"]["generation"] == [0, 1, 2]
-    assert scalars(out, "/stats/feasible_share") == [0.0, 0.0, 0.0]
-    assert "/map/robot" not in rec
+    # Answered from connectivity: the map and the problem are recorded, no generation ran.
+    assert rec["/map"]["static"] and rec["/config"]["static"]
+    assert "/stats/feasible_share" not in rec and "/map/robot" not in rec
 
 
 def test_grid_planner_records_the_search_neuron_by_neuron(small_map, tmp_path):
@@ -77,7 +79,9 @@ def test_grid_planner_records_the_search_neuron_by_neuron(small_map, tmp_path):
     neurons = [e for e in rec if e.startswith("/map/search/neuron_")]
     assert "/map/search/neuron_1" in neurons and len(neurons) >= 2
     assert len(rec["/map/search/neuron_1"]["timelines"]["search_step"]) > 5
-    assert "/map/robot" in rec and "/map/best/path" in rec
+    assert "/map/robot" in rec and rec["/map/final/path"]["static"] and "/map/best/path" not in rec
+    # The grid planner's view shows the map and the config, no empty fitness plots.
+    assert blueprint_views(out) == {("2D", "map"), ("TextDocument", "config")}
 
 
 def test_a_bare_map_name_is_found_in_maps(tmp_path):
@@ -110,7 +114,7 @@ BAD = [
     (["--map", "{block}", "--arch", "metal"], "invalid choice"),
     (["--map", "{block}", "--out", "run.txt"], "must end in .rrd"),
     (["--map", "{block}", "--out", "/no/such/folder/x.rrd"], "does not exist"),
-    (["--map", "{block}", "--speed", "0"], "--speed must be a positive number"),
+    (["--map", "{block}", "--speed", "0"], "--speed must be a number of px/s in [0.01, 1e+06]"),
     ([], "the following arguments are required: --map"),
 ]
 
@@ -130,7 +134,6 @@ def test_bad_input_exits_2_with_one_line_before_taichi_starts(bad_files):
     cases = [[arg.format(**bad_files) for arg in args] for args, _ in BAD]
     script = (
         "import sys, io, contextlib, json\n"
-        f"sys.path.insert(0, {str(PROJECT)!r})\n"
         "import app\n"
         "out = []\n"
         f"for args in {cases!r}:\n"
@@ -140,7 +143,7 @@ def test_bad_input_exits_2_with_one_line_before_taichi_starts(bad_files):
         "    out.append([code, err.getvalue()])\n"
         "print(json.dumps({'results': out, 'taichi': 'taichi' in sys.modules}))\n"
     )
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    done = subprocess.run([sys.executable, "-c", script], cwd=PROJECT, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     import json
 
@@ -159,14 +162,14 @@ def test_bad_input_from_the_shell_has_no_traceback(bad_files):
     assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_after_the_generation_and_keeps_a_valid_recording(tmp_path):
     out = tmp_path / "stopped.rrd"
     process = subprocess.Popen([sys.executable, str(APP), "--map", "maze.png", "--generations", "5000",
                                 "--out", str(out)], cwd=PROJECT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True)
-    tmp = tmp_path / "stopped.rrd.tmp"
     deadline = time.time() + 120
-    while time.time() < deadline and not (tmp.exists() and tmp.stat().st_size > 200_000):
+    while time.time() < deadline and not any(p.stat().st_size > 200_000 for p in tmp_path.glob(".stopped.rrd.*.tmp")):
         time.sleep(0.2)
     process.send_signal(signal.SIGINT)
     stdout, stderr = process.communicate(timeout=120)
@@ -182,7 +185,7 @@ def test_a_failed_run_never_replaces_an_earlier_recording(tmp_path):
     out = tmp_path / "keep.rrd"
     out.write_bytes(b"an earlier good recording")
     recorder = RerunRecorder(out)
-    assert (tmp_path / "keep.rrd.tmp").exists()
+    assert recorder.tmp.exists() and recorder.tmp.parent == tmp_path
     recorder.abort()
     assert out.read_bytes() == b"an earlier good recording"
-    assert not (tmp_path / "keep.rrd.tmp").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.rrd"]

@@ -5,11 +5,12 @@ import math
 
 import numpy as np
 import pytest
-from conftest import movingai_tolerance, random_grid, read_scenarios
+from conftest import movingai_tolerance, random_grid
 
-from mnhs_taichi import figure1
+from mnhs_taichi.demos import figure1
 from mnhs_taichi.maps import load_map
 from mnhs_taichi.mnhs import SearchStatus, mnhs_graph, mnhs_grid
+from mnhs_taichi.movingai import read_scenarios
 
 
 def dijkstra(adj: np.ndarray, source: int) -> np.ndarray:
@@ -172,8 +173,8 @@ def test_grid_costs_equal_the_published_moving_ai_optima(movingai, name):
     picks = sorted(set(rng.choice(len(problems), 4, replace=False).tolist()) | {len(problems) - 1})
     for k in picks:
         p = problems[k]
-        result = mnhs_grid(grid, p["start"], p["goal"], alpha=1)
-        assert abs(result.cost - p["optimal"]) <= movingai_tolerance(p["optimal"]), (name, k)
+        result = mnhs_grid(grid, p.start, p.goal, alpha=1)
+        assert abs(result.cost - p.optimal) <= movingai_tolerance(p.optimal), (name, k)
     p = problems[picks[len(picks) // 2]]
-    two = mnhs_grid(grid, p["start"], p["goal"], alpha=2)
-    assert abs(two.cost - p["optimal"]) <= movingai_tolerance(p["optimal"])
+    two = mnhs_grid(grid, p.start, p.goal, alpha=2)
+    assert abs(two.cost - p.optimal) <= movingai_tolerance(p.optimal)

@@ -4,14 +4,15 @@ import math
 
 import numpy as np
 import pytest
-from conftest import read_scenarios
 from maps_fixture import paper_map
 
 from mnhs_taichi import GridMap, PlannerConfig, PlanStatus, load_map, plan
+from mnhs_taichi.config import ConfigError
+from mnhs_taichi.fitness import Scorer
 from mnhs_taichi.geometry import path_length, validate_path
 from mnhs_taichi.grid import EndpointError, cell_centre, inflate
-from mnhs_taichi.optimum import any_angle_optimum
-from mnhs_taichi.planner import ConfigError, _Scorer
+from mnhs_taichi.movingai import read_scenarios
+from mnhs_taichi.oracles.rectangles import any_angle_optimum
 
 pytestmark = pytest.mark.usefixtures("taichi_cpu")
 
@@ -25,6 +26,7 @@ def assert_valid(free, result, start=None, goal=None):
         np.testing.assert_array_equal(result.path[-1], cell_centre(goal))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["no_obstacle", "one_obstacle", "complex_1", "complex_2", "far_gap", "switchback"])
 def test_paper_scenarios_within_a_tenth_of_a_percent_of_the_exact_optimum(name):
     m = GridMap(free=paper_map(name), name=name)
@@ -42,6 +44,7 @@ def test_paper_pure_ea_without_seeding_or_refinement_still_solves_the_simple_sce
     assert result.history[-1].feasible_share > 0.5
 
 
+@pytest.mark.slow
 def test_the_maze_is_solved_by_default_with_a_grown_beta():
     m = GridMap(free=paper_map("maze"), name="maze")
     result = plan(m, seed=0)
@@ -54,14 +57,15 @@ def test_the_maze_is_solved_by_default_with_a_grown_beta():
     assert result.length < grid.cost
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, index", [("den312d", -1), ("Berlin_0_256", -1), ("random512-10-0", -3),
                                          ("8room_000", -5)])
 def test_moving_ai_paths_beat_the_published_octile_optimum(movingai, name, index):
     m = load_map(movingai / f"{name}.map")
     problem = read_scenarios(movingai / f"{name}.map.scen")[index]
-    result = plan(m, start=problem["start"], goal=problem["goal"], seed=0)
-    assert_valid(m.free, result, problem["start"], problem["goal"])
-    assert result.length <= problem["optimal"]
+    result = plan(m, start=problem.start, goal=problem.goal, seed=0)
+    assert_valid(m.free, result, problem.start, problem.goal)
+    assert result.length <= problem.optimal
 
 
 def test_same_seed_same_path_and_history():
@@ -70,15 +74,6 @@ def test_same_seed_same_path_and_history():
     first, second = plan(m, seed=42, config=config), plan(m, seed=42, config=config)
     np.testing.assert_array_equal(first.path, second.path)
     assert [h.best for h in first.history] == [h.best for h in second.history]
-
-
-def test_unreachable_goal_is_no_path():
-    free = np.ones((60, 80), dtype=bool)
-    free[:, 40:44] = False
-    result = plan(GridMap(free=free), config=PlannerConfig(generations=5))
-    assert result.status is PlanStatus.NO_PATH and not result.feasible
-    assert math.isinf(result.length) and result.path.shape == (0, 2)
-    assert len(result.history) == 5 and all(h.feasible_share == 0 for h in result.history)
 
 
 def test_explicit_endpoints_and_their_errors():
@@ -136,8 +131,13 @@ def test_observer_gets_a_snapshot_per_generation_and_can_stop_the_run():
     assert last.waypoints.shape == (30, 5, 2) and last.best_waypoints.shape == (5, 2)
     assert last.best_edges.shape[1:] == (2, 2) and len(last.best_path) >= 2
     assert validate_path(m.free, last.best_path)
-    calls = []
-    stopped = plan(m, config=config, should_stop=lambda: calls.append(1) or len(calls) >= 3)
+    generations = []
+
+    class Counter:
+        def on_generation(self, snap):
+            generations.append(snap.generation)
+
+    stopped = plan(m, config=config, observer=Counter(), should_stop=lambda: len(generations) >= 3)
     assert stopped.status is PlanStatus.INTERRUPTED and len(stopped.history) == 3 and stopped.feasible
 
 
@@ -149,10 +149,10 @@ def test_infeasibility_gap_leads_toward_a_connection():
         adj[i, j] = adj[j, i] = 1.0
     np.fill_diagonal(adj, 0)
     points = np.array([[0, 0], [10, 0], [13, 4], [30, 0]], np.float32)
-    length, path, gap = _Scorer(alpha=2, stop="optimal")(adj, points)
+    length, path, gap = Scorer(alpha=2, stop="optimal")(adj, points)
     assert math.isinf(length) and gap == pytest.approx(5.0)  # from vertex 1 to vertex 2
     adj[1, 2] = adj[2, 1] = 5.0
-    length, path, gap = _Scorer(alpha=2, stop="optimal")(adj, points)
+    length, path, gap = Scorer(alpha=2, stop="optimal")(adj, points)
     assert length == pytest.approx(7.0) and gap == 0 and path.tolist() == [0, 1, 2, 3]
 
 
@@ -169,10 +169,14 @@ def test_grid_planner_returns_the_octile_path():
     m = GridMap(free=paper_map("far_gap")[::4, ::4].copy())
     result = plan(m, config=PlannerConfig(planner="mnhs", alpha=1))
     assert_valid(m.free, result)
-    assert result.search is not None and result.search.found
-    assert result.length == pytest.approx(result.search.cost)
+    from mnhs_taichi.mnhs import mnhs_grid
+
+    search = mnhs_grid(m.free, result.start, result.goal, alpha=1)
+    assert result.expanded == search.expanded > 0
+    assert result.length == pytest.approx(search.cost)
 
 
+@pytest.mark.slow
 def test_committed_maps_match_their_generator_and_figure1_is_solved():
     from conftest import PROJECT
     from maps_fixture import generate

@@ -1,6 +1,6 @@
 """The paper's figure 1: MNHS solving the 9 x 10 maze, printed as the discovery-order grid of 1(b).
 
-    python -m mnhs_taichi.figure1 [--alpha 2]
+    python -m mnhs_taichi.demos.figure1 [--alpha 2]
 
 Start top-left, goal bottom-right, 4-connected moves, heuristic = squared distance to the goal
 (section III-A). Each free cell shows the order in which it was discovered (00 = never); the goal's

@@ -1,0 +1,16 @@
+"""The input errors the package raises; each message is one line that names the problem."""
+
+from pathlib import Path
+
+
+class MapError(ValueError):
+    """A map file that cannot be used; the message names the file and the problem."""
+
+    def __init__(self, path: str | Path, problem: str):
+        super().__init__(f"{path}: {problem}")
+        self.path = str(path)
+        self.problem = problem
+
+
+class EndpointError(ValueError):
+    """A start or goal that is off the map or not in free space."""

@@ -1,0 +1,86 @@
+"""``planner="mnhs"``: grid MNHS alone, the paper's section III on the map itself (8-connected).
+
+The search's expansions go to the observers as :class:`~mnhs_taichi.events.SearchFrame` events (at
+most ``MAX_SEARCH_FRAMES`` batches), only when an observer listens for them; recording them never
+changes the search.
+"""
+
+import math
+import time
+
+import numpy as np
+
+from mnhs_taichi.config import PlannerConfig
+from mnhs_taichi.events import PlanResult, PlanStatus, Problem, SearchFrame, listens, notify
+from mnhs_taichi.geometry import path_length, validate_path
+from mnhs_taichi.grid import as_grid_map, cell_centre, connected, problem_grid
+from mnhs_taichi.mnhs import SearchInterrupted, mnhs_grid
+
+MAX_SEARCH_FRAMES = 400
+
+
+class GridPlanner:
+    """Grid MNHS from cell ``start`` to ``goal`` on ``m`` with ``config.alpha`` neurons and
+    ``config.stop``; the path runs through cell centres. Construction checks the problem."""
+
+    def __init__(self, m, start=None, goal=None, config: PlannerConfig = PlannerConfig(), seed=0, observer=None):
+        self.map = as_grid_map(m)
+        self.config, self.seed, self.observer = config, seed, observer
+        self.free, self.start, self.goal = problem_grid(self.map.free, config.radius, start, goal)
+
+    def run(self, should_stop=None) -> PlanResult:
+        """Search once; ``should_stop`` is polled during the search (status INTERRUPTED)."""
+        config, observer, free, start, goal = self.config, self.observer, self.free, self.start, self.goal
+        t_begin = time.perf_counter()
+        notify(observer, "on_start", Problem(free, self.map.free, start, goal, cell_centre(start),
+                                             cell_centre(goal), config, self.seed, 0, self.map.name))
+        status, notes, path, expanded = PlanStatus.NO_PATH, [], np.zeros((0, 2)), 0
+        if not connected(free, start, goal):
+            notes.append("start and goal are not connected")
+        else:
+            notify(observer, "on_stage", "search", True)
+            try:
+                found = mnhs_grid(free, start, goal, alpha=config.alpha, connectivity=8, stop=config.stop,
+                                  record=listens(observer, "on_search_step"), interrupt=should_stop)
+            except SearchInterrupted:
+                status, found = PlanStatus.INTERRUPTED, None
+            notify(observer, "on_stage", "search", False)
+            if found is not None:
+                expanded = found.expanded
+                if found.trace is not None:
+                    for frame in search_frames(found.trace):
+                        notify(observer, "on_search_step", frame)
+                if found.found:
+                    path = cell_centre(found.path)
+        timings = {"mnhs": time.perf_counter() - t_begin}
+        t0 = time.perf_counter()
+        valid = len(path) > 0 and validate_path(free, path)
+        timings["validate"] = time.perf_counter() - t0
+        if valid:
+            status = PlanStatus.FOUND
+        timings["total"] = time.perf_counter() - t_begin
+        result = PlanResult(
+            path=path if valid else np.zeros((0, 2)), length=path_length(path) if valid else math.inf,
+            feasible=valid, status=status, history=[], start=start, goal=goal, beta=0, timings=timings,
+            seed=self.seed, config=config, expanded=expanded, notes=notes)
+        notify(observer, "on_finish", result)
+        return result
+
+
+def plan_grid(m, start=None, goal=None, config: PlannerConfig = PlannerConfig(), seed=0, observer=None,
+              should_stop=None) -> PlanResult:
+    """``GridPlanner(...).run(should_stop)``."""
+    return GridPlanner(m, start, goal, config, seed=seed, observer=observer).run(should_stop)
+
+
+def search_frames(trace: np.ndarray, limit: int = MAX_SEARCH_FRAMES):
+    """The expansions ``trace`` (step, neuron, x, y) grouped into at most ``limit`` frames."""
+    if len(trace) == 0:
+        return
+    steps = trace[:, 0]
+    neurons = int(trace[:, 1].max()) + 1
+    edges = np.unique(np.linspace(0, steps.max() + 1, min(limit, steps.max() + 1) + 1).astype(int))
+    batch = np.searchsorted(edges, steps, side="right") - 1
+    for frame in range(len(edges) - 1):
+        rows = trace[batch == frame]
+        yield SearchFrame(int(edges[frame]), tuple(rows[rows[:, 1] == k][:, 2:] for k in range(neurons)))

@@ -1,0 +1,1 @@
+"""Independent references for path quality, used by tests and benchmarks, not by the planners."""
