@@ -10,21 +10,32 @@ second Ctrl-C stops at once without a recording).
 
 import signal
 import sys
+import warnings
 
 EXIT_FOUND, EXIT_NO_PATH, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 SPEED_RANGE = (1e-2, 1e6)   # px/s: the replay must fit Rerun's nanosecond timeline
-VALUE_OPTIONS = ("--start", "--goal")
+VALUE_OPTIONS = ("--start", "--goal", "--start-m", "--goal-m")
 
 
-def cell_arg(text: str) -> tuple[int, int]:
+def pair_arg(kind: type, what: str):
+    """An argparse type for "X,Y": two ``kind`` values (finite ones for floats)."""
     import argparse
+    import math
 
-    parts = text.replace(" ", "").split(",")
-    try:
-        x, y = (int(p) for p in parts)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected X,Y with two integers, got {text!r}") from None
-    return x, y
+    def parse(text: str) -> tuple:
+        try:
+            x, y = (kind(p) for p in text.replace(" ", "").split(","))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected X,Y with two {what}, got {text!r}") from None
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise argparse.ArgumentTypeError(f"expected X,Y with two finite {what}, got {text!r}")
+        return x, y
+
+    return parse
+
+
+cell_arg = pair_arg(int, "integers")
+point_arg = pair_arg(float, "numbers")
 
 
 def build_parser():
@@ -56,6 +67,15 @@ def build_parser():
                    "nearest the top-left corner")
     p.add_argument("--goal", type=cell_arg, help="goal cell X,Y; default: the free cell nearest the "
                    "bottom-right corner")
+    p.add_argument("--unknown", choices=("blocked", "free"), default="blocked",
+                   help="may the planner cross unknown space (ROS maps, mid-grey pixels)? (default: blocked)")
+    metres = p.add_argument_group("metres (maps with a scale: ROS map_server .yaml)")
+    metres.add_argument("--start-m", type=point_arg, help="start X,Y in metres in the map frame")
+    metres.add_argument("--goal-m", type=point_arg, help="goal X,Y in metres in the map frame")
+    metres.add_argument("--radius-m", type=float, help="robot radius in metres (instead of --radius)")
+    metres.add_argument("--speed-m", type=float, help="robot speed for the replay in m/s (instead of --speed)")
+    p.add_argument("--path-out", type=Path, help="write the reported path to FILE.json, FILE.csv or FILE.yaml "
+                   "(a nav_msgs/Path)")
     p.add_argument("--arch", choices=ARCHES, default="cpu", help="Taichi backend (default: cpu; gpu falls back to the CPU)")
     p.add_argument("--out", type=Path, help="recording file (default: recordings/<map name>.rrd)")
     p.add_argument("--open", action="store_true", help="open the recording in the Rerun viewer")
@@ -89,20 +109,23 @@ def prepare(args):
     import math
     from pathlib import Path
 
-    from mnhs_taichi import PlannerConfig, load_map
+    from mnhs_taichi import PlannerConfig, load_map, pathfile
     from mnhs_taichi.planning import make_planner
 
     project = Path(__file__).resolve().parent
+    path = Path(args.map)
+    if not path.exists() and not path.is_absolute() and len(path.parts) == 1 and (project / "maps" / path).exists():
+        path = project / "maps" / path
+    grid_map = load_map(path, invert=args.invert, unknown=args.unknown)
+    in_metres(args, grid_map)
     config = PlannerConfig(**{f.name: getattr(args, f.name) for f in dataclasses.fields(PlannerConfig)})
     if args.seed < 0:
         raise BadInput(f"--seed must be an integer >= 0, got {args.seed}")
     low, high = SPEED_RANGE
     if not (math.isfinite(args.speed) and low <= args.speed <= high):
         raise BadInput(f"--speed must be a number of px/s in [{low:g}, {high:g}], got {args.speed:g}")
-    path = Path(args.map)
-    if not path.exists() and not path.is_absolute() and len(path.parts) == 1 and (project / "maps" / path).exists():
-        path = project / "maps" / path
-    grid_map = load_map(path, invert=args.invert)
+    if args.path_out is not None:
+        pathfile.check_target(args.path_out, grid_map.has_scale)
     out = args.out or project / "recordings" / f"{grid_map.name}.rrd"
     if out.suffix != ".rrd":
         raise BadInput(f"--out {out}: a recording file must end in .rrd")
@@ -114,7 +137,38 @@ def prepare(args):
     return grid_map, config, planner, out
 
 
-def summary(grid_map, result, arch: str, out) -> str:
+def in_metres(args, grid_map) -> None:
+    """Turn the metre options into the px ones (in ``args``), or say why they cannot be used."""
+    import math
+
+    from mnhs_taichi.frames import cell_at
+
+    given = [name for name in ("start_m", "goal_m", "radius_m", "speed_m") if getattr(args, name) is not None]
+    if given and not grid_map.has_scale:
+        raise BadInput(f"--{given[0].replace('_', '-')} needs a map with a scale (a ROS map_server .yaml); "
+                       f"{grid_map.name} has none")
+    for name, px_name in (("start_m", "start"), ("goal_m", "goal")):
+        point = getattr(args, name)
+        if point is None:
+            continue
+        if getattr(args, px_name) is not None:
+            raise BadInput(f"--{px_name} and --{px_name}-m name the same point: give one")
+        x, y = grid_map.to_pixels([point])[0]
+        if not (0 <= x < grid_map.width and 0 <= y < grid_map.height):
+            (x0, y0), (x1, y1) = grid_map.to_world([[0, grid_map.height], [grid_map.width, 0]])
+            raise BadInput(f"--{px_name}-m {point[0]:g},{point[1]:g} is off the map (x in [{x0:g}, {x1:g}), "
+                           f"y in [{y0:g}, {y1:g}) m)")
+        setattr(args, px_name, cell_at((x, y)))
+    for name, px_name, unit in (("radius_m", "radius", "m"), ("speed_m", "speed", "m/s")):
+        value = getattr(args, name)
+        if value is None:
+            continue
+        if not (math.isfinite(value) and value >= 0):
+            raise BadInput(f"--{name.replace('_', '-')} must be a finite number of {unit} >= 0, got {value:g}")
+        setattr(args, px_name, value / grid_map.resolution)
+
+
+def summary(grid_map, result, arch: str, out, path_out=None) -> str:
     import math
 
     config = result.config
@@ -123,6 +177,8 @@ def summary(grid_map, result, arch: str, out) -> str:
     state = {"found": "found", "no path": "NO PATH FOUND", "interrupted": "interrupted"}[result.status.value]
     if result.feasible:
         length = f"length {result.length:.2f} px"
+        if grid_map.has_scale:
+            length += f" = {result.length * grid_map.resolution:.3f} m"
         if math.isfinite(result.ea_length) and config.refine and result.ea_length != result.length:
             length += f" (EA best {result.ea_length:.2f} px before refinement)"
     else:
@@ -144,6 +200,8 @@ def summary(grid_map, result, arch: str, out) -> str:
     lines.extend(f"note       {note}" for note in result.notes)
     lines.append(f"time       {timings['total']:.2f} s ({stages})")
     lines.append(f"recording  {out}")
+    if path_out is not None:
+        lines.append(f"path file  {path_out}")
     return "\n".join(lines)
 
 
@@ -160,6 +218,7 @@ def open_viewer(out) -> None:
 
 def run(argv) -> int:
     from mnhs_taichi import EndpointError, MapError
+    from mnhs_taichi.pathfile import PathFileError
     from mnhs_taichi.recording import RecordingError, RerunRecorder
     from mnhs_taichi.runtime import BackendError
 
@@ -169,17 +228,29 @@ def run(argv) -> int:
         interrupted.append(signum)
         signal.signal(signal.SIGINT, signal.default_int_handler)  # a second Ctrl-C stops at once
 
+    # From here on a Ctrl-C only raises a flag, polled between the stages (an exception raised inside
+    # Taichi's start-up could be swallowed there).
+    signal.signal(signal.SIGINT, on_interrupt)
     try:
         args = build_parser().parse_args(joined_values(list(sys.argv[1:] if argv is None else argv)))
         grid_map, config, planner, out = prepare(args)
         recorder = RerunRecorder(out, speed=args.speed)
-    except (BadInput, MapError, EndpointError, RecordingError, ValueError) as error:
+    except (BadInput, MapError, EndpointError, RecordingError, PathFileError, ValueError) as error:
         print(f"app.py: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    if interrupted:
+        recorder.abort()
+        raise KeyboardInterrupt
     try:
         import mnhs_taichi
+        from mnhs_taichi.runtime import BackendWarning
 
-        arch = mnhs_taichi.init(args.arch) if config.planner == "ea" else "none (grid search)"
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", BackendWarning)
+            arch = mnhs_taichi.init(args.arch) if config.planner == "ea" else "none (grid search)"
+        for warning in caught:
+            if issubclass(warning.category, BackendWarning):
+                print(f"app.py: warning: {warning.message}", file=sys.stderr)
     except (BackendError, ValueError) as error:
         recorder.abort()
         print(f"app.py: error: {error}", file=sys.stderr)
@@ -189,7 +260,6 @@ def run(argv) -> int:
 
     recorder.context["arch"] = arch
     progress = Progress(config.generations, enabled=not args.quiet and sys.stderr.isatty())
-    previous = signal.signal(signal.SIGINT, on_interrupt)
     try:
         planner.observer = Observers(recorder, progress)
         result = planner.run(should_stop=lambda: bool(interrupted))
@@ -197,12 +267,14 @@ def run(argv) -> int:
         progress.close()
         recorder.abort()
         raise
-    finally:
-        signal.signal(signal.SIGINT, previous)
     progress.close()
     recorder.close()
+    if args.path_out is not None:
+        from mnhs_taichi import pathfile
+
+        pathfile.write(args.path_out, result, grid_map)
     if not args.quiet:
-        print(summary(grid_map, result, arch, out))
+        print(summary(grid_map, result, arch, out, args.path_out))
     if args.open:
         open_viewer(out)
     if result.status is PlanStatus.INTERRUPTED:
@@ -211,11 +283,14 @@ def run(argv) -> int:
 
 
 def main(argv=None) -> int:
+    previous = signal.getsignal(signal.SIGINT)
     try:
         return run(argv)
     except KeyboardInterrupt:
         print("app.py: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 if __name__ == "__main__":

@@ -1,9 +1,11 @@
 """Make the example maps in this folder. Deterministic: running it again writes identical files.
 
-    python maps/generate.py            # writes maps/*.png
+    python maps/generate.py            # writes maps/*.png, maps/lab.pgm and maps/lab.yaml
 
 Black (0) = obstacle, white (255) = free. All are 1000 px wide; the start is the free cell nearest
 the top-left corner and the goal the one nearest the bottom-right, as in the paper (section VI).
+``lab`` is a robot's map as ROS's map_server keeps it: a PGM of 0 = occupied, 254 = free and
+205 = unknown beside its YAML (0.05 m per px).
 """
 
 import sys
@@ -86,6 +88,32 @@ def maze_map(cells: int = 14, pitch: int = 70, wall: int = 20, seed: int = 7) ->
     return image
 
 
+LAB_YAML = """\
+image: lab.pgm
+resolution: 0.05
+origin: [-6.0, -5.0, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196
+mode: trinary
+"""
+
+
+def lab_map() -> np.ndarray:
+    """A 240 x 200 px (12 x 10 m) lab as a robot mapped it: two rooms and a corridor seen, the rest
+    unknown, an unexplored pocket inside; 0 occupied, 254 free, 205 unknown."""
+    image = np.full((200, 240), 205, dtype=np.uint8)
+    image[30:170, 20:220] = 254                      # what the robot has seen
+    image[30:34, 20:220] = image[166:170, 20:220] = 0  # outer walls
+    image[30:170, 20:24] = image[30:170, 216:220] = 0
+    image[34:120, 110:114] = 0                        # the wall between the two rooms, a door below
+    image[96:100, 24:80] = 0                          # a corridor wall with a gap
+    image[96:100, 96:110] = 0
+    image[120:150, 150:190] = 205                     # an unexplored pocket in the right room
+    image[60:70, 160:175] = 0                         # a cabinet
+    return image
+
+
 def all_maps() -> dict[str, np.ndarray]:
     """Every example map by name, (H, W) uint8, 0 = obstacle, 255 = free."""
     maps = {name: rectangles_map(rects) for name, rects in RECTANGLES.items()}
@@ -115,6 +143,9 @@ def main(folder: Path) -> None:
         cv2.imwrite(str(path), image)
         print(f"{path}: {image.shape[1]}x{image.shape[0]}")
     cv2.imwrite(str(folder / "preview.png"), preview(maps))
+    cv2.imwrite(str(folder / "lab.pgm"), lab_map())
+    (folder / "lab.yaml").write_text(LAB_YAML)
+    print(f"{folder / 'lab.yaml'}: {folder / 'lab.pgm'} 240x200, 0.05 m/px")
 
 
 if __name__ == "__main__":

@@ -43,7 +43,8 @@ class Problem:
 
     ``free``: the grid planned on (obstacles grown by the radius); ``base_free``: the map as given.
     ``start``, ``goal``: cells (x, y); ``source``, ``target``: the points (x, y) px planned between.
-    ``seed``: the run's integer seed, None when a Generator was handed in.
+    ``seed``: the run's integer seed, None when a Generator was handed in. ``unknown``: the map's
+    unknown cells (None: none); ``resolution`` m/px and ``origin`` (x, y) m where it has a scale.
     """
 
     free: np.ndarray
@@ -56,6 +57,9 @@ class Problem:
     seed: int | None
     beta: int
     name: str
+    unknown: np.ndarray | None = None
+    resolution: float | None = None
+    origin: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -112,6 +116,13 @@ class PlanResult:
     ea_length: float = math.nan
     expanded: int = 0
     notes: list[str] = field(default_factory=list)
+
+    def to_world(self, resolution: float, origin, height: int) -> np.ndarray:
+        """``path`` in metres in a ROS map frame: ``resolution`` m/px, ``origin`` (x, y) m of the image's
+        lower-left corner, an image ``height`` px tall (``frames.py``)."""
+        from mnhs_taichi.frames import px_to_world
+
+        return px_to_world(self.path, resolution, origin, height)
 
 
 class Observer(Protocol):

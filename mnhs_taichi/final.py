@@ -51,16 +51,18 @@ class PathPool:
 
 
 def final_path(sight: Sight, candidates: list[np.ndarray], tighten: bool, timings: dict,
-               ea_count: int) -> tuple[np.ndarray | None, float]:
+               ea_count: int, accept=None) -> tuple[np.ndarray | None, float]:
     """The shortest candidate that passes the float64 check, refined when ``tighten``, and the EA's
     own length.
 
     The first ``ea_count`` candidates are the EA's paths, best first: the first of them that passes
     is the EA's answer (a path the kernel passed but float64 rejects is dropped, never repaired, and
     the next one is tried). The rest (a seed path) are fallbacks. ``timings`` gains "validate" and
-    "refine" seconds.
+    "refine" seconds. ``accept(path)`` is the float64 check (default: line of sight on ``sight.free``).
     """
-    free = sight.free
+    if accept is None:
+        def accept(path):
+            return validate_path(sight.free, path)
     best, ea_length = None, math.nan
     ea_found = False
     for k, path in enumerate(candidates):
@@ -68,7 +70,7 @@ def final_path(sight: Sight, candidates: list[np.ndarray], tighten: bool, timing
         if from_ea and ea_found:
             continue
         t0 = time.perf_counter()
-        valid = validate_path(free, path)
+        valid = accept(path)
         timings["validate"] = timings.get("validate", 0.0) + time.perf_counter() - t0
         if not valid:
             continue
@@ -78,7 +80,7 @@ def final_path(sight: Sight, candidates: list[np.ndarray], tighten: bool, timing
             t0 = time.perf_counter()
             path = refine(sight, path)
             timings["refine"] = timings.get("refine", 0.0) + time.perf_counter() - t0
-            if not validate_path(free, path):
+            if not accept(path):
                 raise AssertionError("refine() returned a path that fails the float64 check")
         if best is None or path_length(path) < path_length(best):
             best = path

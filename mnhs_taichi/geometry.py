@@ -12,6 +12,8 @@ only error is float64 rounding (~1e-12 px), far inside SPEC's eps = 1e-3 px band
 in ``kernels/los.py`` runs the same walk in float32.
 """
 
+import math
+
 import numpy as np
 
 
@@ -74,3 +76,59 @@ def validate_path(free: np.ndarray, path: np.ndarray) -> bool:
     if len(path) == 1:
         return not segment_blocked(free, path[0], path[0])
     return not segments_blocked(free, path[:-1], path[1:]).any()
+
+
+def _segment_box_distance(a: np.ndarray, b: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """(B,) exact distance px from segment a-b to each closed box (x0, y0, x1, y1): 0 where they meet,
+    else the least of the endpoints' distances to the box and the box corners' to the segment
+    (two disjoint convex polygons are nearest at a vertex of one of them)."""
+    d = b - a
+    t_lo, t_hi = np.zeros(len(boxes)), np.ones(len(boxes))
+    for axis in (0, 1):
+        lo, hi = boxes[:, axis], boxes[:, axis + 2]
+        if d[axis] == 0.0:
+            outside = (a[axis] < lo) | (a[axis] > hi)
+            t_hi = np.where(outside, -1.0, t_hi)
+        else:
+            t1, t2 = (lo - a[axis]) / d[axis], (hi - a[axis]) / d[axis]
+            t_lo, t_hi = np.maximum(t_lo, np.minimum(t1, t2)), np.minimum(t_hi, np.maximum(t1, t2))
+    meets = t_lo <= t_hi
+
+    def point_box(p):
+        dx = np.maximum(np.maximum(boxes[:, 0] - p[0], p[0] - boxes[:, 2]), 0.0)
+        dy = np.maximum(np.maximum(boxes[:, 1] - p[1], p[1] - boxes[:, 3]), 0.0)
+        return np.hypot(dx, dy)
+
+    best = np.minimum(point_box(a), point_box(b))
+    length2 = float(d @ d)
+    for cx, cy in ((0, 1), (2, 1), (0, 3), (2, 3)):
+        corner = boxes[:, [cx, cy]]
+        t = np.clip(((corner - a) @ d) / length2, 0.0, 1.0) if length2 > 0 else np.zeros(len(boxes))
+        best = np.minimum(best, np.hypot(*(a + t[:, None] * d - corner).T))
+    return np.where(meets, 0.0, best)
+
+
+def path_clearance(free: np.ndarray, path: np.ndarray, reach: float = math.inf) -> float:
+    """The least distance px from the polyline ``path`` (K, 2) to any obstacle square of ``free`` or
+    the outside of the map, exact in float64. Obstacles farther than ``reach`` from a segment's
+    bounding box are not looked at (the answer is then ``min(true clearance, beyond reach)``)."""
+    path = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    height, width = free.shape
+    # The outside: distance to the border is linear along a segment, least at a vertex.
+    best = float(np.min([path[:, 0], width - path[:, 0], path[:, 1], height - path[:, 1]]))
+    margin = min(reach, max(height, width))
+    for a, b in zip(path[:-1], path[1:]) if len(path) > 1 else [(path[0], path[0])]:
+        x0, y0 = np.floor(np.minimum(a, b) - margin).astype(int)
+        x1, y1 = np.ceil(np.maximum(a, b) + margin).astype(int)
+        x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, width), min(y1, height)
+        rows, cols = np.nonzero(~free[y0:y1, x0:x1])
+        if len(rows):
+            boxes = np.stack([cols + x0, rows + y0, cols + x0 + 1, rows + y0 + 1], axis=1).astype(np.float64)
+            best = min(best, float(_segment_box_distance(a, b, boxes).min()))
+    return best
+
+
+def keeps_clearance(free: np.ndarray, path: np.ndarray, radius: float) -> bool:
+    """True if every point of ``path`` is at least ``radius`` px from every obstacle square and the
+    outside (float64; 1e-9 px of rounding allowed)."""
+    return radius <= 0 or path_clearance(free, path, reach=radius + 1.0) >= radius - 1e-9

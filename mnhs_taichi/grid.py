@@ -7,14 +7,14 @@ from mnhs_taichi.maps import GridMap
 
 
 def inflate(free: np.ndarray, radius: float) -> np.ndarray:
-    """Grow the obstacles of ``free`` (H, W) bool by a robot radius ``radius`` px.
+    """Grow the obstacles of ``free`` (H, W) bool by a robot radius ``radius`` px, exactly.
 
-    A cell stays free when its centre is farther than ``radius`` from every obstacle cell, where
-    the distance to an obstacle cell is measured from its centre less half a cell: ``D > r + 0.5``
-    with ``D`` the exact Euclidean centre-to-centre distance of OpenCV's distance transform. That is
-    the true distance to the obstacle's edge along a row or column, and at most (sqrt(2) - 1) / 2
-    ~ 0.21 px generous on a diagonal. Outside the map counts as obstacle. ``radius = 0`` returns a
-    copy of ``free``.
+    A cell stays free when its whole square keeps at least ``radius`` from every obstacle square
+    (the outside of the map included). Then a segment that the line-of-sight rule passes on the
+    grown grid stays inside free squares, so every point of it keeps ``radius``: the robot disc
+    never overlaps an obstacle. Between two grid squares the distance is that of their nearest
+    corners, so it is one exact Euclidean distance transform (OpenCV) over the lattice of cell
+    corners, from every corner of an obstacle square. ``radius = 0`` returns a copy of ``free``.
     """
     import cv2
 
@@ -23,10 +23,17 @@ def inflate(free: np.ndarray, radius: float) -> np.ndarray:
     free = np.asarray(free, dtype=bool)
     if radius == 0:
         return free.copy()
-    pad = int(np.ceil(radius)) + 2
-    padded = np.pad(free, pad, constant_values=False).astype(np.uint8)
-    distance = cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-    return (distance > radius + 0.5)[pad:-pad, pad:-pad]
+    blocked = np.pad(~free, 1, constant_values=True)           # the outside is obstacle
+    corner = np.zeros((blocked.shape[0] + 1, blocked.shape[1] + 1), dtype=bool)
+    for dy in (0, 1):
+        for dx in (0, 1):
+            corner[dy:dy + blocked.shape[0], dx:dx + blocked.shape[1]] |= blocked
+    distance = cv2.distanceTransform((~corner).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    # Squared distances between lattice points are integers: rounding makes the comparison exact
+    # wherever it matters (distances near the radius).
+    squared = np.rint(distance.astype(np.float64) ** 2)
+    nearest = np.minimum(np.minimum(squared[:-1, :-1], squared[:-1, 1:]), np.minimum(squared[1:, :-1], squared[1:, 1:]))
+    return nearest[1:-1, 1:-1] >= radius * radius - 1e-9   # touching at exactly the radius is allowed
 
 
 def cell_centre(cell) -> np.ndarray:
@@ -86,21 +93,38 @@ def check_cell(free: np.ndarray, cell, role: str, base_free: np.ndarray | None =
 
 
 def resolve_endpoints(free: np.ndarray, start=None, goal=None, base_free=None) -> tuple[tuple, tuple]:
-    """Start and goal cells (x, y): explicit ones validated, None -> SPEC's defaults.
+    """Start and goal cells (x, y): explicit ones validated, None -> the defaults.
 
     Default start: the free cell nearest the top-left corner; default goal: the free cell nearest
-    the bottom-right corner (the paper's setting).
+    the bottom-right corner (the paper's setting). On a map whose two corner cells are not both free
+    (a maze with a frame, most robot maps) they are looked for within one 4-connected free region,
+    so that they are connected: the region of the endpoint that was given, else the largest one.
     """
     height, width = free.shape
-    if start is None:
-        start = nearest_free_cell(free, (0.0, 0.0))
-    else:
+    if start is not None:
         start = check_cell(free, start, "start", base_free)
-    if goal is None:
-        goal = nearest_free_cell(free, (float(width), float(height)))
-    else:
+    if goal is not None:
         goal = check_cell(free, goal, "goal", base_free)
+    region = free
+    if (start is None or goal is None) and not (free[0, 0] and free[-1, -1]):
+        region = free_region(free, start if start is not None else goal)
+    if start is None:
+        start = nearest_free_cell(region, (0.0, 0.0))
+    if goal is None:
+        goal = nearest_free_cell(region, (float(width), float(height)))
     return start, goal
+
+
+def free_region(free: np.ndarray, cell=None) -> np.ndarray:
+    """(H, W) bool: the 4-connected free region of ``cell`` (x, y), or the largest one for None."""
+    import cv2
+
+    count, labels = cv2.connectedComponents(np.asarray(free, dtype=np.uint8), connectivity=4, ltype=cv2.CV_32S)
+    if cell is not None:
+        label = labels[cell[1], cell[0]]
+    else:
+        label = 1 + int(np.argmax(np.bincount(labels.ravel(), minlength=count)[1:]))
+    return labels == label
 
 
 def clearance(free: np.ndarray) -> np.ndarray:

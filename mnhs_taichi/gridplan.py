@@ -12,7 +12,7 @@ import numpy as np
 
 from mnhs_taichi.config import PlannerConfig
 from mnhs_taichi.events import PlanResult, PlanStatus, Problem, SearchFrame, listens, notify
-from mnhs_taichi.geometry import path_length, validate_path
+from mnhs_taichi.geometry import keeps_clearance, path_length, validate_path
 from mnhs_taichi.grid import as_grid_map, cell_centre, connected, problem_grid
 from mnhs_taichi.mnhs import SearchInterrupted, mnhs_grid
 
@@ -33,7 +33,8 @@ class GridPlanner:
         config, observer, free, start, goal = self.config, self.observer, self.free, self.start, self.goal
         t_begin = time.perf_counter()
         notify(observer, "on_start", Problem(free, self.map.free, start, goal, cell_centre(start),
-                                             cell_centre(goal), config, self.seed, 0, self.map.name))
+                                             cell_centre(goal), config, self.seed, 0, self.map.name,
+                                             self.map.unknown, self.map.resolution, self.map.origin))
         status, notes, path, expanded = PlanStatus.NO_PATH, [], np.zeros((0, 2)), 0
         if not connected(free, start, goal):
             notes.append("start and goal are not connected")
@@ -54,7 +55,7 @@ class GridPlanner:
                     path = cell_centre(found.path)
         timings = {"mnhs": time.perf_counter() - t_begin}
         t0 = time.perf_counter()
-        valid = len(path) > 0 and validate_path(free, path)
+        valid = len(path) > 0 and validate_path(free, path) and keeps_clearance(self.map.free, path, config.radius)
         timings["validate"] = time.perf_counter() - t0
         if valid:
             status = PlanStatus.FOUND

@@ -1,10 +1,10 @@
-"""Map loading: image files and Moving AI ``.map`` files to one occupancy grid.
+"""Map loading: image files, Moving AI ``.map`` and ROS map_server ``.yaml`` files to one occupancy grid.
 
 The grid is ``free[row, col]``, True = traversable (the paper's 1), False = obstacle (the paper's 0).
 Image pixels darker than ``threshold`` (default 128 of 255) are obstacles. This is the only module
 of the package that reads files.
 
-Moving AI ``.map`` files are parsed by ``movingai.py``.
+Moving AI ``.map`` files are parsed by ``movingai.py``, ROS maps' YAML by ``rosmap.py``.
 """
 
 from dataclasses import dataclass
@@ -16,18 +16,35 @@ from mnhs_taichi.errors import MapError
 from mnhs_taichi.movingai import parse_map
 from mnhs_taichi.stdio import silenced_stderr
 
+UNKNOWN_POLICIES = ("blocked", "free")
+FREE_LEVEL = 206   # gray >= 206 is free: map_server's default free_thresh 0.196 (ROS's unknown grey is 205)
+
 
 @dataclass(frozen=True, eq=False)
 class GridMap:
-    """An occupancy grid: ``free`` bool (H, W), True = traversable; ``name`` is the file stem."""
+    """An occupancy grid: ``free`` bool (H, W), True = the planner may cross it; ``name``: the file stem.
+
+    ``unknown`` (H, W) bool marks cells nobody has seen (None: there are none); whether they are in
+    ``free`` is the loader's ``unknown`` policy. ``resolution`` (m per px) and ``origin`` (x, y) m,
+    the image's lower-left corner in the map frame, are set where the map has a scale (ROS maps).
+    """
 
     free: np.ndarray
     name: str = "map"
+    unknown: np.ndarray | None = None
+    resolution: float | None = None
+    origin: tuple[float, float] | None = None
 
     def __post_init__(self):
-        free = np.ascontiguousarray(self.free, dtype=bool)
-        free.setflags(write=False)
-        object.__setattr__(self, "free", free)
+        for key in ("free", "unknown"):
+            value = getattr(self, key)
+            if value is not None:
+                # A copy unless it is already a read-only bool grid: the caller's array stays theirs.
+                value = np.asarray(value)
+                if value.dtype != np.bool_ or value.flags.writeable or not value.flags.c_contiguous:
+                    value = np.array(value, dtype=bool, order="C")
+                value.setflags(write=False)
+                object.__setattr__(self, key, value)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -41,14 +58,40 @@ class GridMap:
     def width(self) -> int:
         return self.free.shape[1]
 
+    @property
+    def has_scale(self) -> bool:
+        return self.resolution is not None
 
-def load_map(path: str | Path, *, threshold: int = 128, invert: bool = False) -> GridMap:
-    """Read a map image (PNG, JPG, BMP, PGM/PPM, TIFF) or a Moving AI ``.map`` file.
+    def to_world(self, points) -> np.ndarray:
+        """Points (K, 2) px (x right, y down, from the image's top-left) -> metres in the map frame
+        (x right, y up): x = ox + x_px r, y = oy + (H - y_px) r."""
+        from mnhs_taichi.frames import px_to_world
 
-    Colour images are converted to grayscale; transparent pixels count as white (free). Pixels with
-    gray value < ``threshold`` are obstacles (``invert=True``: pixels >= threshold are). 16-bit images
-    are scaled to 8 bits first. Raises :class:`MapError` for a missing, empty, unreadable or
-    malformed file, a zero-size image, or a map with no free cell.
+        return px_to_world(points, self._scale("to_world"), self.origin, self.height)
+
+    def to_pixels(self, points) -> np.ndarray:
+        """Metres in the map frame (K, 2) -> px, the inverse of :meth:`to_world`."""
+        from mnhs_taichi.frames import world_to_px
+
+        return world_to_px(points, self._scale("to_pixels"), self.origin, self.height)
+
+    def _scale(self, what: str) -> float:
+        if self.resolution is None:
+            raise ValueError(f"{what}: the map {self.name} has no scale (only ROS .yaml maps have one)")
+        return self.resolution
+
+
+def load_map(path: str | Path, *, threshold: int = 128, invert: bool = False, unknown: str = "blocked") -> GridMap:
+    """Read a map: an image (PNG, JPG, BMP, PGM/PPM, TIFF), a Moving AI ``.map`` or a ROS map_server
+    ``.yaml`` (``rosmap.py``).
+
+    Images: colour is converted to grayscale, transparent pixels count as white, 16-bit images are
+    scaled to 8 bits. A pixel darker than ``threshold`` is an obstacle, one at ``FREE_LEVEL`` (206) or
+    lighter is free, and the grey between is unknown (``invert=True``: the same on 255 - gray). So a
+    black-and-white map has no unknown cell, and ROS's unknown grey 205 is unknown without its YAML.
+    ``unknown``: "blocked" (default: the planner never crosses space nobody has seen) or "free".
+    Raises :class:`MapError` for a missing, empty, unreadable or malformed file, a zero-size image,
+    or a map with no free cell.
     """
     path = Path(path)
     if not path.exists():
@@ -59,20 +102,40 @@ def load_map(path: str | Path, *, threshold: int = 128, invert: bool = False) ->
         raise MapError(path, "empty file")
     if not 0 <= threshold <= 256:
         raise MapError(path, f"threshold {threshold} outside 0..256")
-    if path.suffix.lower() == ".map":
+    if unknown not in UNKNOWN_POLICIES:
+        raise MapError(path, f"unknown must be one of {', '.join(UNKNOWN_POLICIES)}, got {unknown!r}")
+    scale = {}
+    suffix = path.suffix.lower()
+    if suffix == ".map":
         free = parse_map(path)
-        if invert:
-            free = ~free
+        free, seen = (~free, None) if invert else (free, None)
+    elif suffix in (".yaml", ".yml"):
+        from mnhs_taichi import rosmap
+
+        meta = rosmap.read_yaml(path)
+        occupancy = rosmap.occupancy(_to_uint8(_decode(meta["image"])), meta["mode"], meta["negate"],
+                                     meta["occupied_thresh"], meta["free_thresh"])
+        free, seen = (occupancy >= 0) & (occupancy < rosmap.OCCUPIED), occupancy == rosmap.UNKNOWN
+        scale = {"resolution": meta["resolution"], "origin": meta["origin"]}
     else:
-        free = _read_image(path, threshold, invert)
+        gray = _to_gray8(_decode(path))
+        if invert:
+            gray = 255 - gray
+        free, seen = gray >= max(threshold, FREE_LEVEL), (gray >= threshold) & (gray < FREE_LEVEL)
     if free.size == 0:
         raise MapError(path, "zero-size map")
-    if not free.any():
-        raise MapError(path, "the map has no free cell")
-    return GridMap(free=free, name=path.stem)
+    if seen is not None and not seen.any():
+        seen = None
+    traversable = free | seen if unknown == "free" and seen is not None else free
+    if not traversable.any():
+        raise MapError(path, "the map has no free cell" + (" (its unknown cells count as blocked; "
+                                                           "--unknown free lets the planner cross them)"
+                                                           if seen is not None else ""))
+    return GridMap(free=traversable, name=path.stem, unknown=seen, **scale)
 
 
-def _read_image(path: Path, threshold: int, invert: bool) -> np.ndarray:
+def _decode(path: Path) -> np.ndarray:
+    """The image at ``path`` as OpenCV decodes it, unchanged (depth and channels kept)."""
     import cv2
 
     data = np.fromfile(path, dtype=np.uint8)
@@ -88,19 +151,24 @@ def _read_image(path: Path, threshold: int, invert: bool) -> np.ndarray:
         raise MapError(path, "not a readable image (corrupt, or a format OpenCV cannot decode)")
     if image.size == 0 or 0 in image.shape[:2]:
         raise MapError(path, "zero-size image")
-    gray = _to_gray8(image)
-    return gray >= threshold if not invert else gray < threshold
+    return image
+
+
+def _to_uint8(image: np.ndarray) -> np.ndarray:
+    """Any OpenCV image depth (8/16-bit, float) as 8 bits, the channels kept."""
+    if image.dtype == np.uint16:
+        return (image / 257.0).round().astype(np.uint8)
+    if image.dtype != np.uint8:
+        image = np.clip(image.astype(np.float64) * (255.0 if image.max() <= 1.0 else 1.0), 0, 255)
+        return image.round().astype(np.uint8)
+    return image
 
 
 def _to_gray8(image: np.ndarray) -> np.ndarray:
     """Any OpenCV image (gray, BGR, BGRA; 8/16-bit, float) as 8-bit gray, alpha over white."""
     import cv2
 
-    if image.dtype == np.uint16:
-        image = (image / 257.0).round().astype(np.uint8)
-    elif image.dtype != np.uint8:
-        image = np.clip(image.astype(np.float64) * (255.0 if image.max() <= 1.0 else 1.0), 0, 255)
-        image = image.round().astype(np.uint8)
+    image = _to_uint8(image)
     if image.ndim == 2:
         return image
     channels = image.shape[2]

@@ -20,7 +20,7 @@ from mnhs_taichi.errors import EndpointError
 from mnhs_taichi.events import GenerationRecord, PlanResult, PlanStatus, Problem, Snapshot, notify
 from mnhs_taichi.final import PathPool, final_path
 from mnhs_taichi.fitness import Scorer, edge_weights, graph_points, ranking
-from mnhs_taichi.geometry import path_length
+from mnhs_taichi.geometry import keeps_clearance, path_length, validate_path
 from mnhs_taichi.grid import as_grid_map, cell_centre, connected, inflate, problem_grid
 from mnhs_taichi.mnhs import SearchInterrupted
 
@@ -137,7 +137,7 @@ class Planner:
         """A new occupancy grid (H, W) bool, the map's shape, obstacles not yet grown by the radius.
         The population is kept and re-scored at the next step; paths found on the old grid are
         forgotten, so no later step or result reports one the new grid blocks."""
-        free = np.asarray(free, dtype=bool)
+        free = np.array(free, dtype=bool)   # a copy: the caller may go on changing theirs
         if free.shape != self.base_free.shape:
             raise ValueError(f"the new grid must have the map's shape {self.base_free.shape}, got {free.shape}")
         self.base_free = free
@@ -180,12 +180,14 @@ class Planner:
             candidates.append(self._fallback)
         # An interrupted run reports what it has at once, unrefined.
         tighten = self.config.refine and self.status is not PlanStatus.INTERRUPTED
-        path, ea_length = final_path(self.sight, candidates, tighten, timings, ea_count)
+        notify(self.observer, "on_stage", "refine", True)
+        path, ea_length = final_path(self.sight, candidates, tighten, timings, ea_count, self._accept)
         if path is None and self._fallback_stale and self.status is None:
             # The grid changed or the start moved since the seed path was made, and no EA path holds.
             fallback = self._seed_path()
             if fallback is not None:
-                path, _ = final_path(self.sight, [fallback], tighten, timings, 0)
+                path, _ = final_path(self.sight, [fallback], tighten, timings, 0, self._accept)
+        notify(self.observer, "on_stage", "refine", False)
         found = path is not None
         status = self.status if self.status is not None else PlanStatus.NO_PATH
         if status is not PlanStatus.INTERRUPTED:
@@ -235,7 +237,12 @@ class Planner:
         self.population = seeding.first_population(self.frame, config, self.beta, seed, self.rng)
         notify(self.observer, "on_start", Problem(
             self.free, self.base_free, self.start, self.goal, self.source, self.target, config, self.seed,
-            self.beta, self.map.name))
+            self.beta, self.map.name, self.map.unknown, self.map.resolution, self.map.origin))
+
+    def _accept(self, path: np.ndarray) -> bool:
+        """The float64 check of a path to report: line of sight on the grown grid and, with a robot
+        radius, that clearance from every obstacle square of the map."""
+        return validate_path(self.free, path) and keeps_clearance(self.base_free, path, self.config.radius)
 
     def _exact_path(self, points: np.ndarray, ids: np.ndarray) -> np.ndarray:
         path = points[ids].astype(np.float64)

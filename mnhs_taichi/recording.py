@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-OBSTACLE, INFLATED, FREE = 35, 120, 238
+OBSTACLE, INFLATED, UNKNOWN, FREE = 35, 120, 180, 238
 COLOURS = {
     "population": (90, 140, 255, 110),
     "waypoints": (255, 190, 0, 255),
@@ -45,11 +45,14 @@ class RecordingError(OSError):
     """The recording cannot be written where it was asked for; the message is one line."""
 
 
-def map_image(base_free: np.ndarray, free: np.ndarray) -> np.ndarray:
-    """(H, W) uint8: obstacles dark, the robot-radius margin mid grey, free space light."""
+def map_image(base_free: np.ndarray, free: np.ndarray, unknown: np.ndarray | None = None) -> np.ndarray:
+    """(H, W) uint8: obstacles dark, the robot-radius margin mid grey, unknown space a lighter grey
+    (whether or not the planner may cross it), free space light."""
     image = np.full(base_free.shape, FREE, dtype=np.uint8)
     image[~free] = INFLATED
     image[~base_free] = OBSTACLE
+    if unknown is not None:
+        image[unknown] = UNKNOWN
     return image
 
 
@@ -102,7 +105,7 @@ class RerunRecorder:
         rr, rec = self.rr, self.rec
         rec.send_blueprint(blueprint(problem.config.planner), make_active=True, make_default=True)
         self.radius = float(problem.config.radius)
-        rec.log("map", rr.Image(map_image(problem.base_free, problem.free)), static=True)
+        rec.log("map", rr.Image(map_image(problem.base_free, problem.free, problem.unknown)), static=True)
         rec.log("map/start", rr.Points2D([problem.source], radii=[8.0], colors=[COLOURS["start"]],
                                          labels=["start"]), static=True)
         rec.log("map/goal", rr.Points2D([problem.target], radii=[8.0], colors=[COLOURS["goal"]],
@@ -110,6 +113,8 @@ class RerunRecorder:
         config = {"map": problem.name, "seed": problem.seed, "start": list(problem.start),
                   "goal": list(problem.goal), "effective_beta": problem.beta, **asdict(problem.config),
                   "speed": self.speed, **self.context}
+        if problem.resolution is not None:
+            config.update(resolution=problem.resolution, origin=list(problem.origin))
         text = "```json\n" + json.dumps(config, indent=2) + "\n```"
         rec.log("config", rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN), static=True)
 

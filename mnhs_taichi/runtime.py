@@ -1,16 +1,21 @@
 """Taichi start-up: the project's one ``ti.init`` call site, idempotent and lazy.
 
-``arch``: ``cpu`` (default), ``gpu`` (CUDA or Vulkan when present, else the CPU with a visible
-warning), ``cuda`` or ``vulkan`` (an error when that backend is not available). Taichi's offline
-cache is on, so a second process reuses the compiled kernels instead of compiling them again.
+``arch``: ``cpu`` (default), ``gpu`` (CUDA, or Vulkan on a real GPU, else the CPU with a
+warning), ``cuda`` or ``vulkan`` (an error when that backend is not available). A software
+rasteriser behind Vulkan (Mesa's llvmpipe/lavapipe, SwiftShader) is not a GPU: ``gpu`` then falls
+back to the CPU, and ``vulkan`` runs on it but says so ("vulkan (software: llvmpipe ...)"). The
+device's name is read from Taichi's own start-up log. Taichi's offline cache is on, so a second
+process reuses the compiled kernels instead of compiling them again.
 """
 
 import contextlib
 import io
 import os
+import re
+import tempfile
 import warnings
 
-from mnhs_taichi.stdio import silenced_stderr
+from mnhs_taichi.stdio import silenced_stderr, stderr_to
 
 ARCHES = ("cpu", "gpu", "cuda", "vulkan")
 
@@ -19,6 +24,10 @@ _started: dict[str, str] = {}
 
 class BackendError(RuntimeError):
     """The requested Taichi backend is not available on this machine."""
+
+
+class BackendWarning(RuntimeWarning):
+    """The requested backend is not what runs (``gpu`` fell back to the CPU)."""
 
 
 @contextlib.contextmanager
@@ -39,10 +48,33 @@ def _quiet_stdout():
             os.environ["TI_ENABLE_PYBUF"] = saved
 
 
+SOFTWARE_RASTERISERS = ("llvmpipe", "lavapipe", "softpipe", "swiftshader")
+
+
+def is_software(device: str) -> bool:
+    """Is the Vulkan device ``device`` (its name) a CPU rasteriser rather than a GPU?"""
+    name = device.lower()
+    return any(word in name for word in SOFTWARE_RASTERISERS)
+
+
+def _vulkan_device(ti) -> str:
+    """The name of the Vulkan device Taichi picks, from its trace log (Taichi is reset after)."""
+    with tempfile.TemporaryFile() as log:
+        with _quiet_stdout(), stderr_to(log):
+            ti.init(arch=ti.vulkan, offline_cache=True, log_level=ti.TRACE)
+            ti.reset()
+            ti.set_logging_level(ti.ERROR)
+        log.seek(0)
+        found = re.search(r'Vulkan Device "([^"]+)"', log.read().decode(errors="replace"))
+    return found.group(1) if found else "unknown device"
+
+
 def init(arch: str = "cpu", *, debug: bool = False) -> str:
-    """Start Taichi on ``arch`` once; returns the backend it runs on (``x64``, ``cuda``, ...).
+    """Start Taichi on ``arch`` once; returns the backend it runs on (``x64``, ``cuda``, ``vulkan``,
+    or ``vulkan (software: <device>)``).
 
     Calling again with the same ``arch`` and ``debug`` does nothing; anything else restarts Taichi.
+    A fallback from ``gpu`` to the CPU is a :class:`BackendWarning`.
     """
     if arch not in ARCHES:
         raise ValueError(f"arch must be one of {', '.join(ARCHES)}, got {arch!r}")
@@ -52,18 +84,26 @@ def init(arch: str = "cpu", *, debug: bool = False) -> str:
         import taichi as ti
     from taichi.lang.misc import is_arch_supported
 
-    wanted = {"cpu": ti.cpu, "gpu": ti.gpu, "cuda": ti.cuda, "vulkan": ti.vulkan}[arch]
     with silenced_stderr():
         available = {name: is_arch_supported(a) for name, a in (("cuda", ti.cuda), ("vulkan", ti.vulkan))}
     if arch in ("cuda", "vulkan") and not available[arch]:
         raise BackendError(f"arch {arch!r}: no {arch.upper()} device or driver on this machine")
-    if arch == "gpu" and not any(available.values()):
-        wanted = ti.cpu
+    wanted, device, fallback = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan}.get(arch), None, None
+    if arch == "gpu":
+        wanted = ti.cuda if available["cuda"] else ti.vulkan if available["vulkan"] else ti.cpu
+        if not any(available.values()):
+            fallback = "no GPU backend available"
+    if wanted == ti.vulkan:
+        device = _vulkan_device(ti)
+        if arch == "gpu" and is_software(device):
+            wanted, fallback = ti.cpu, f"the only Vulkan device is a software rasteriser ({device})"
     with _quiet_stdout():
         ti.init(arch=wanted, offline_cache=True, debug=debug, log_level=ti.ERROR)
     running = ti.lang.impl.current_cfg().arch.name
-    if arch == "gpu" and running in ("x64", "arm64"):
-        warnings.warn("arch gpu: no GPU backend available, running on the CPU", RuntimeWarning, stacklevel=2)
+    if running == "vulkan" and device is not None and is_software(device):
+        running = f"vulkan (software: {device})"
+    if fallback:
+        warnings.warn(f"arch gpu: {fallback}, running on the CPU", BackendWarning, stacklevel=2)
     _started.update(requested=(arch, debug), running=running)
     return running
 

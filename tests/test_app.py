@@ -1,6 +1,5 @@
 """The command line: exit codes, one-line errors, the recording read back, Ctrl-C, safe writes."""
 
-import os
 import signal
 import subprocess
 import sys
@@ -9,25 +8,19 @@ import time
 import cv2
 import numpy as np
 import pytest
+from cli import APP, block_image, run_app
 from conftest import PROJECT
 from rrd import blueprint_views, read_recording, scalars
 
-APP = PROJECT / "app.py"
 PER_GENERATION = ["/map/population", "/map/best/waypoints", "/map/best/edges", "/map/best/path",
                   "/fitness/best", "/fitness/mean", "/stats/feasible_share"]
 STATIC = ["/map", "/map/start", "/map/goal", "/config"]
 
 
-def run_app(*args, cwd=PROJECT, timeout=240):
-    return subprocess.run([sys.executable, str(APP), *map(str, args)], cwd=cwd, capture_output=True, text=True,
-                          timeout=timeout, env={**os.environ, "PYTHONWARNINGS": "ignore"})
-
-
 @pytest.fixture(scope="module")
 def small_map(tmp_path_factory):
     folder = tmp_path_factory.mktemp("maps")
-    image = np.full((200, 240), 255, np.uint8)
-    image[50:150, 60:160] = 0
+    image = block_image()
     cv2.imwrite(str(folder / "block.png"), image)
     walled = image.copy()
     walled[:, 180:190] = 0
@@ -116,6 +109,13 @@ BAD = [
     (["--map", "{block}", "--out", "/no/such/folder/x.rrd"], "does not exist"),
     (["--map", "{block}", "--speed", "0"], "--speed must be a number of px/s in [0.01, 1e+06]"),
     ([], "the following arguments are required: --map"),
+    (["--map", "{block}", "--seed", "-1"], "--seed must be an integer >= 0, got -1"),
+    (["--map", "{block}", "--speed", "1e-9"], "--speed must be a number of px/s in"),
+    (["--map", "{block}", "--speed", "nan"], "--speed must be a number of px/s in"),
+    (["--map", "{block}", "--start", "-1,5"], "start (-1,5) is off the map"),
+    (["--map", "{block}", "--out", "/sys/run.rrd"], "/sys/run.rrd: cannot write in /sys"),
+    (["--map", "{truncated}"], "not a readable image"),
+    (["--map", "{block}", "--no-refine", "--population", "1", "--alpha", "0"], "alpha must be an integer >= 1"),
 ]
 
 
@@ -124,8 +124,11 @@ def bad_files(small_map):
     (small_map / "empty.png").write_bytes(b"")
     (small_map / "corrupt.png").write_bytes(b"\x89PNG\r\n\x1a\nnot really")
     cv2.imwrite(str(small_map / "black.png"), np.zeros((10, 10), np.uint8))
+    whole = (small_map / "block.png").read_bytes()
+    (small_map / "truncated.png").write_bytes(whole[: len(whole) // 2])
     return {"empty": small_map / "empty.png", "corrupt": small_map / "corrupt.png",
-            "black": small_map / "black.png", "block": small_map / "block.png"}
+            "black": small_map / "black.png", "block": small_map / "block.png",
+            "truncated": small_map / "truncated.png"}
 
 
 def test_bad_input_exits_2_with_one_line_before_taichi_starts(bad_files):
@@ -156,10 +159,19 @@ def test_bad_input_exits_2_with_one_line_before_taichi_starts(bad_files):
         assert expected in lines[0], (args, lines[0])
 
 
-def test_bad_input_from_the_shell_has_no_traceback(bad_files):
-    done = run_app("--map", bad_files["corrupt"])
+@pytest.mark.parametrize("name", ["corrupt", "truncated"])
+def test_bad_input_from_the_shell_has_no_traceback(bad_files, name):
+    done = run_app("--map", bad_files[name])
     assert done.returncode == 2 and done.stdout == ""
-    assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
+    # One line: neither a traceback nor libpng's own "libpng error: ..." on the terminal.
+    assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr and "libpng" not in done.stderr
+
+
+def test_one_config_problem_line_lists_every_problem(bad_files):
+    done = run_app("--map", bad_files["block"], "--alpha", "0", "--mutation", "3", "--elite", "-2")
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
+    for name in ("alpha", "mutation", "elite"):
+        assert name in done.stderr
 
 
 @pytest.mark.slow

@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 from conftest import random_grid
 
-from mnhs_taichi.geometry import path_length, segment_blocked, segments_blocked, validate_path
+from mnhs_taichi.geometry import (
+    keeps_clearance,
+    path_clearance,
+    path_length,
+    segment_blocked,
+    segments_blocked,
+    validate_path,
+)
 from mnhs_taichi.grid import EndpointError, clearance, inflate, resolve_endpoints
 
 
@@ -133,7 +140,9 @@ def test_validate_path_and_length():
 
 
 def brute_inflate(free: np.ndarray, radius: float) -> np.ndarray:
-    """A cell stays free when every obstacle cell centre, the outside's included, is > r + 0.5 away."""
+    """A cell stays free when its square keeps >= r from every obstacle square, the outside's
+    included: the distance between unit squares (x, y) and (x', y') is
+    hypot(max(|x - x'| - 1, 0), max(|y - y'| - 1, 0))."""
     height, width = free.shape
     pad = int(math.ceil(radius)) + 2
     big = np.pad(free, pad, constant_values=False)
@@ -142,17 +151,54 @@ def brute_inflate(free: np.ndarray, radius: float) -> np.ndarray:
     for y in range(height):
         for x in range(width):
             if free[y, x]:
-                d = np.hypot(xs - (x + pad), ys - (y + pad)).min()
-                out[y, x] = d > radius + 0.5
+                gap = np.hypot(np.maximum(np.abs(xs - (x + pad)) - 1, 0), np.maximum(np.abs(ys - (y + pad)) - 1, 0))
+                out[y, x] = gap.min() >= radius
     return out
 
 
-@pytest.mark.parametrize("radius", [0.5, 1.0, 1.5, 2.3, 4.0])
+@pytest.mark.parametrize("radius", [0.5, 1.0, 1.5, 2.3, 3.0, 4.0, math.sqrt(5)])
 def test_inflate_matches_brute_force(radius):
     rng = np.random.default_rng(int(radius * 10))
     for _ in range(3):
         free = random_grid(rng, (17, 23), 0.08)
         np.testing.assert_array_equal(inflate(free, radius), brute_inflate(free, radius))
+
+
+def dense_clearance(free: np.ndarray, path: np.ndarray) -> float:
+    """Clearance by sampling the path every 0.01 px against every obstacle square (and the outside)."""
+    height, width = free.shape
+    points = np.concatenate([np.linspace(a, b, max(2, int(np.hypot(*(b - a)) * 100)))
+                             for a, b in zip(path[:-1], path[1:])])
+    rows, cols = np.nonzero(~free)
+    dx = np.maximum(np.maximum(cols[None] - points[:, :1], points[:, :1] - cols[None] - 1), 0)
+    dy = np.maximum(np.maximum(rows[None] - points[:, 1:], points[:, 1:] - rows[None] - 1), 0)
+    border = np.min([points[:, 0], width - points[:, 0], points[:, 1], height - points[:, 1]])
+    return float(min(np.hypot(dx, dy).min(), border))
+
+
+def test_path_clearance_is_exact_against_dense_sampling():
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        free = random_grid(rng, (20, 24), 0.06)
+        path = rng.uniform(0.5, 19.5, size=(3, 2))
+        exact = path_clearance(free, path)
+        # Sampling finds a point at most 0.005 px from the true nearest one.
+        assert exact <= dense_clearance(free, path) + 1e-12
+        assert dense_clearance(free, path) - exact <= 0.006
+
+
+def test_a_path_on_the_grown_grid_keeps_the_radius():
+    rng = np.random.default_rng(8)
+    for radius in (0.7, 2.0, 3.0):
+        free = random_grid(rng, (40, 40), 0.03)
+        grown = inflate(free, radius)
+        rows, cols = np.nonzero(grown)
+        for _ in range(30):
+            a, b = rng.integers(0, len(rows), 2)
+            path = np.array([[cols[a] + 0.5, rows[a] + 0.5], [cols[b] + 0.5, rows[b] + 0.5]])
+            if validate_path(grown, path):
+                assert keeps_clearance(free, path, radius), (radius, path)
+                assert path_clearance(free, path) >= radius - 1e-9
 
 
 def test_inflate_zero_is_identity_and_negative_is_refused():

@@ -50,10 +50,17 @@ def test_sixteen_bit_image(tmp_path, pattern):
 
 
 def test_threshold_and_invert(tmp_path):
-    image = np.array([[0, 127, 128, 255]], dtype=np.uint8)
+    # Below 128 an obstacle, from 206 (map_server's free_thresh) free, unknown between: blocked by default.
+    image = np.array([[0, 127, 128, 205, 206, 255]], dtype=np.uint8)
     cv2.imwrite(str(tmp_path / "t.png"), image)
-    np.testing.assert_array_equal(load_map(tmp_path / "t.png").free, [[False, False, True, True]])
-    np.testing.assert_array_equal(load_map(tmp_path / "t.png", invert=True).free, [[True, True, False, False]])
+    m = load_map(tmp_path / "t.png")
+    np.testing.assert_array_equal(m.free, [[False, False, False, False, True, True]])
+    np.testing.assert_array_equal(m.unknown, [[False, False, True, True, False, False]])
+    np.testing.assert_array_equal(load_map(tmp_path / "t.png", unknown="free").free,
+                                  [[False, False, True, True, True, True]])
+    inverted = load_map(tmp_path / "t.png", invert=True)   # the same rule on 255 - gray = 255, 128, 127, 50, 49, 0
+    np.testing.assert_array_equal(inverted.free, [[True, False, False, False, False, False]])
+    np.testing.assert_array_equal(inverted.unknown, [[False, True, False, False, False, False]])
 
 
 @pytest.mark.parametrize("quality", [30, 75, 95])

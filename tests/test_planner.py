@@ -2,6 +2,7 @@
 
 import math
 
+import cv2
 import numpy as np
 import pytest
 from maps_fixture import paper_map
@@ -9,7 +10,7 @@ from maps_fixture import paper_map
 from mnhs_taichi import GridMap, PlannerConfig, PlanStatus, load_map, plan
 from mnhs_taichi.config import ConfigError
 from mnhs_taichi.fitness import Scorer
-from mnhs_taichi.geometry import path_length, validate_path
+from mnhs_taichi.geometry import path_clearance, path_length, validate_path
 from mnhs_taichi.grid import EndpointError, cell_centre, inflate
 from mnhs_taichi.movingai import read_scenarios
 from mnhs_taichi.oracles.rectangles import any_angle_optimum
@@ -96,7 +97,16 @@ def test_robot_radius_keeps_the_path_clear_of_obstacles():
     samples = np.concatenate([np.linspace(a, b, 200) for a, b in zip(result.path[:-1], result.path[1:])])
     gap_x = np.maximum(np.maximum(250 - samples[:, 0], samples[:, 0] - 700), 0)
     gap_y = np.maximum(np.maximum(380 - samples[:, 1], samples[:, 1] - 620), 0)
-    assert np.hypot(gap_x, gap_y).min() >= radius - 0.75
+    assert np.hypot(gap_x, gap_y).min() >= radius - 1e-6
+    assert path_clearance(free, result.path) >= radius - 1e-9
+
+
+def test_a_radius_of_3_is_kept_exactly_on_every_paper_map():
+    # Before the exact inflation a 3 px robot came 2.831 px from an obstacle on complex_2.
+    for name in ("complex_1", "complex_2", "far_gap"):
+        free = paper_map(name)
+        result = plan(free, config=PlannerConfig(radius=3.0, generations=15))
+        assert result.feasible and path_clearance(free, result.path) >= 3.0 - 1e-9, name
 
 
 def test_monotone_keeps_only_forward_edges():
@@ -183,6 +193,9 @@ def test_committed_maps_match_their_generator_and_figure1_is_solved():
 
     for name, image in generate.all_maps().items():
         np.testing.assert_array_equal(load_map(PROJECT / "maps" / f"{name}.png").free, image >= 128, err_msg=name)
+    assert (PROJECT / "maps" / "lab.yaml").read_text() == generate.LAB_YAML
+    np.testing.assert_array_equal(cv2.imread(str(PROJECT / "maps" / "lab.pgm"), cv2.IMREAD_UNCHANGED),
+                                  generate.lab_map())
     m = load_map(PROJECT / "maps" / "figure1_maze.png")
     result = plan(m, seed=0)
     assert_valid(m.free, result, result.start, result.goal)

@@ -44,9 +44,24 @@ def discovery_grid(result: SearchResult, shape) -> np.ndarray:
     return grid
 
 
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")   # one line, no usage block
+
+
+def _neurons(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
+    return value
+
+
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--alpha", type=int, default=2)
+    parser = _Parser(prog="python -m mnhs_taichi.demos.figure1", description=__doc__.splitlines()[0])
+    parser.add_argument("--alpha", type=_neurons, default=2, help="MNHS neurons, an integer >= 1 (default 2)")
     parser.add_argument("--stop", choices=("optimal", "first"), default="optimal")
     args = parser.parse_args(argv)
     free = maze()

@@ -1,0 +1,94 @@
+"""The path to take away (SPEC, "Robot maps and path files"), written by its file's suffix:
+
+- ``.json``: status, seed, ``length_px``, ``path_px`` and, where the map has a scale, ``length_m``,
+  ``path_m`` (metres in the map frame);
+- ``.csv``: one point a row, header ``x_px,y_px,x_m,y_m`` (the metre columns empty without a scale);
+- ``.yaml``: a ROS ``nav_msgs/Path`` as ``ros2 topic echo`` prints it, in the ``map`` frame (needs a
+  scale).
+
+Written to a temporary file beside the target and moved into place, so a reader never sees half.
+"""
+
+import csv
+import io
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+SUFFIXES = (".json", ".csv", ".yaml", ".yml")
+
+
+class PathFileError(ValueError):
+    """A path file that cannot be written as asked; the message is one line."""
+
+
+def check_target(path: Path, has_scale: bool) -> None:
+    """Refuse, before planning, a target this module could not write."""
+    if path.suffix.lower() not in SUFFIXES:
+        raise PathFileError(f"--path-out {path}: the suffix must be one of {', '.join(SUFFIXES)}")
+    if path.suffix.lower() in (".yaml", ".yml") and not has_scale:
+        raise PathFileError(f"--path-out {path}: a nav_msgs/Path YAML is in metres and needs a map with a scale "
+                            "(a ROS .yaml map)")
+    if not path.parent.is_dir():
+        raise PathFileError(f"--path-out {path}: folder {path.parent} does not exist")
+    if path.exists() and not path.is_file():
+        raise PathFileError(f"--path-out {path}: exists and is not a file")
+
+
+def _metres(result, grid_map) -> np.ndarray | None:
+    if not grid_map.has_scale:
+        return None
+    return result.to_world(grid_map.resolution, grid_map.origin, grid_map.height)
+
+
+def as_json(result, grid_map) -> str:
+    record = {"status": result.status.value, "seed": result.seed,
+              "length_px": result.length if math.isfinite(result.length) else None,
+              "path_px": result.path.tolist()}
+    metres = _metres(result, grid_map)
+    if metres is not None:
+        record["length_m"] = result.length * grid_map.resolution if math.isfinite(result.length) else None
+        record["path_m"] = metres.tolist()
+    return json.dumps(record) + "\n"
+
+
+def as_csv(result, grid_map) -> str:
+    metres = _metres(result, grid_map)
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(["x_px", "y_px", "x_m", "y_m"])
+    for k, (x, y) in enumerate(result.path):
+        writer.writerow([repr(float(x)), repr(float(y))] +
+                        (["", ""] if metres is None else [repr(float(metres[k, 0])), repr(float(metres[k, 1]))]))
+    return out.getvalue()
+
+
+def as_nav_path(result, grid_map) -> str:
+    import yaml
+
+    poses = [{"header": {"frame_id": "map"},
+              "pose": {"position": {"x": float(x), "y": float(y), "z": 0.0},
+                       "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}}
+             for x, y in _metres(result, grid_map)]
+    return yaml.safe_dump({"header": {"frame_id": "map"}, "poses": poses}, sort_keys=False)
+
+
+def write(path: str | Path, result, grid_map) -> Path:
+    """Write ``result``'s path to ``path`` in the format its suffix names; returns the path."""
+    path = Path(path)
+    check_target(path, grid_map.has_scale)
+    suffix = path.suffix.lower()
+    text = {".json": as_json, ".csv": as_csv}.get(suffix, as_nav_path)(result, grid_map)
+    handle, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(handle, "w") as out:
+            out.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
