@@ -20,7 +20,11 @@ KEPT_PATHS = 16
 
 
 class PathPool:
-    """The best distinct feasible paths px seen since the last :meth:`clear`, and the last generation."""
+    """The best distinct feasible paths px seen since the last :meth:`clear`, and the last generation.
+
+    ``exact(p)`` turns individual p's vertex path into px with the exact source and goal; it is
+    called for the kept paths when they are added, and for the rest of the last generation only
+    when :meth:`candidates` needs them."""
 
     def __init__(self):
         self.kept: dict[bytes, tuple[float, np.ndarray]] = {}
@@ -30,52 +34,49 @@ class PathPool:
         self.kept.clear()
         self.last = None
 
-    def add(self, paths: list[np.ndarray], lengths: np.ndarray, order: np.ndarray) -> None:
-        """One generation: each individual's path (px, exact ends; None when infeasible), its length
-        (inf when infeasible) and the ranking."""
-        self.last = (paths, lengths, order)
+    def add(self, exact, lengths: np.ndarray, order: np.ndarray) -> None:
+        """One generation: ``exact`` (individual -> path px), lengths (inf = infeasible), ranking."""
+        self.last = (exact, lengths, order)
         for p in order[:KEPT_PATHS]:
             if not np.isfinite(lengths[p]):
                 break
-            self.kept.setdefault(paths[p].tobytes(), (float(lengths[p]), paths[p]))
+            path = exact(p)
+            self.kept.setdefault(path.tobytes(), (float(lengths[p]), path))
         if len(self.kept) > 4 * KEPT_PATHS:
             self.kept = dict(sorted(self.kept.items(), key=lambda item: item[1][0])[:KEPT_PATHS])
 
-    def candidates(self) -> list[np.ndarray]:
-        """The kept paths, best first, then the rest of the last generation's feasible ones."""
-        best = [path for _, path in sorted(self.kept.values(), key=lambda kept: kept[0])]
-        if self.last is None:
-            return best
-        paths, lengths, order = self.last
-        return best + [paths[p] for p in order[len(best):] if np.isfinite(lengths[p])]
+    def candidates(self):
+        """The kept paths, best first, then (lazily) the rest of the last generation's feasible ones."""
+        yield from (path for _, path in sorted(self.kept.values(), key=lambda kept: kept[0]))
+        if self.last is not None:
+            exact, lengths, order = self.last
+            yield from (exact(p) for p in order[KEPT_PATHS:] if np.isfinite(lengths[p]))
 
 
-def final_path(sight: Sight, candidates: list[np.ndarray], tighten: bool, timings: dict,
-               ea_count: int, accept=None) -> tuple[np.ndarray | None, float]:
-    """The shortest candidate that passes the float64 check, refined when ``tighten``, and the EA's
-    own length.
+def final_path(sight: Sight, ea_paths, fallbacks: list[np.ndarray], tighten: bool, timings: dict,
+               accept=None) -> tuple[np.ndarray | None, float]:
+    """The path to report and the EA's own length (nan when none of its paths passes).
 
-    The first ``ea_count`` candidates are the EA's paths, best first: the first of them that passes
-    is the EA's answer (a path the kernel passed but float64 rejects is dropped, never repaired, and
-    the next one is tried). The rest (a seed path) are fallbacks. ``timings`` gains "validate" and
-    "refine" seconds. ``accept(path)`` is the float64 check (default: line of sight on ``sight.free``).
+    ``ea_paths`` (best first, may be lazy) are checked in turn until one passes the float64 check
+    ``accept(path)`` (default: line of sight on ``sight.free``): that one is the EA's answer, and
+    the rest are never made. Each passing candidate, the EA's and the ``fallbacks`` (a seed path),
+    is pulled taut when ``tighten``, and the shortest is reported. ``timings`` gains "validate" and
+    "refine" seconds.
     """
     if accept is None:
         def accept(path):
             return validate_path(sight.free, path)
-    best, ea_length = None, math.nan
-    ea_found = False
-    for k, path in enumerate(candidates):
-        from_ea = k < ea_count
-        if from_ea and ea_found:
-            continue
+
+    def passes(path) -> bool:
         t0 = time.perf_counter()
-        valid = accept(path)
+        ok = accept(path)
         timings["validate"] = timings.get("validate", 0.0) + time.perf_counter() - t0
-        if not valid:
-            continue
-        if from_ea:
-            ea_found, ea_length = True, path_length(path)
+        return ok
+
+    ea_path = next((path for path in ea_paths if passes(path)), None)
+    ea_length = math.nan if ea_path is None else path_length(ea_path)
+    best = None
+    for path in ([] if ea_path is None else [ea_path]) + [f for f in fallbacks if passes(f)]:
         if tighten:
             t0 = time.perf_counter()
             path = refine(sight, path)

@@ -160,8 +160,12 @@ def connected(free: np.ndarray, a, b) -> bool:
     (ax, ay), (bx, by) = a, b
     if not (free[ay, ax] and free[by, bx]):
         return False
-    _, labels = cv2.connectedComponents(np.asarray(free, dtype=np.uint8), connectivity=4, ltype=cv2.CV_32S)
-    return bool(labels[ay, ax] == labels[by, bx])
+    # A flood fill from a over free cells (4-connected, equal values only) touches a's region alone.
+    height, width = free.shape
+    mask = np.zeros((height + 2, width + 2), dtype=np.uint8)
+    cv2.floodFill(np.asarray(free, dtype=np.uint8), mask, (int(ax), int(ay)), 1, 0, 0,
+                  flags=4 | cv2.FLOODFILL_MASK_ONLY | (1 << 8))
+    return bool(mask[by + 1, bx + 1])
 
 
 def problem_grid(base_free: np.ndarray, radius: float, start=None, goal=None):

@@ -89,9 +89,7 @@ class Planner:
         weights = edge_weights(visibility, points, config.monotone)
         lengths, paths, gaps = self._scorer.population(weights, points)
         order = ranking(lengths, gaps)
-        exact = [self._exact_path(points[p], paths[p]) if np.isfinite(lengths[p]) else None
-                 for p in range(len(points))]
-        self._pool.add(exact, lengths, order)
+        self._pool.add(lambda p: self._exact_path(points[p], paths[p]), lengths, order)
         t2 = time.perf_counter()
         generation = self.generation
         if generation < self.generations - 1:
@@ -110,7 +108,8 @@ class Planner:
             self.timings[stage] += seconds
         self.generation += 1
         self._result = None
-        snap = Snapshot.of(record, points, weights[best], exact[best] if feasible[best] else None, best)
+        best_path = self._exact_path(points[best], paths[best]) if feasible[best] else None
+        snap = Snapshot.of(record, points, weights[best], best_path, best)
         notify(self.observer, "on_generation", snap)
         return snap
 
@@ -142,7 +141,7 @@ class Planner:
             raise ValueError(f"the new grid must have the map's shape {self.base_free.shape}, got {free.shape}")
         self.base_free = free
         self.free = inflate(free, self.config.radius)
-        if self._started:
+        if self._started and self.status is not PlanStatus.NO_PATH:
             self.sight = self._make_sight(self.free)
         self._forget()
 
@@ -174,26 +173,24 @@ class Planner:
             return self._result
         t_begin = time.perf_counter()
         timings = dict(self.timings)
-        candidates = self._pool.candidates()
-        ea_count = len(candidates)
-        if not self._fallback_stale and self._fallback is not None:
-            candidates.append(self._fallback)
+        fallbacks = [self._fallback] if not self._fallback_stale and self._fallback is not None else []
         # An interrupted run reports what it has at once, unrefined.
         tighten = self.config.refine and self.status is not PlanStatus.INTERRUPTED
         notify(self.observer, "on_stage", "refine", True)
-        path, ea_length = final_path(self.sight, candidates, tighten, timings, ea_count, self._accept)
+        path, ea_length = final_path(self.sight, self._pool.candidates(), fallbacks, tighten, timings,
+                                     self._accept) if self.sight is not None else (None, math.nan)
         if path is None and self._fallback_stale and self.status is None:
             # The grid changed or the start moved since the seed path was made, and no EA path holds.
             fallback = self._seed_path()
             if fallback is not None:
-                path, _ = final_path(self.sight, [fallback], tighten, timings, 0, self._accept)
+                path, _ = final_path(self.sight, [], [fallback], tighten, timings, self._accept)
         notify(self.observer, "on_stage", "refine", False)
         found = path is not None
         status = self.status if self.status is not None else PlanStatus.NO_PATH
         if status is not PlanStatus.INTERRUPTED:
             status = PlanStatus.FOUND if found else PlanStatus.NO_PATH
         notes = list(self.notes)
-        if found and ea_count and math.isnan(ea_length):
+        if found and self._pool.kept and math.isnan(ea_length):
             notes.append("no EA path passed the float64 check: the seed path, refined, is reported")
         timings["total"] = sum(self.timings.values()) + time.perf_counter() - t_begin
         self._result = PlanResult(
@@ -224,8 +221,9 @@ class Planner:
         t0 = time.perf_counter()
         self.frame = ea.Frame.between(self.source, self.target, (self.map.width, self.map.height))
         self.breeding = ea.Breeding(size=config.population, elite=config.elite, crossover=config.crossover)
+        # Connectivity first: an unreachable goal is answered before the line of sight is even built.
         reachable = connected(self.free, self.start, self.goal)
-        self.sight = self._make_sight(self.free)
+        self.sight = self._make_sight(self.free) if reachable else None
         self.timings["prepare"] = time.perf_counter() - t0
         if not reachable:
             self.status = PlanStatus.NO_PATH

@@ -261,3 +261,32 @@ def test_nearest_free_cell_window_search_equals_a_full_scan():
         rows, cols = np.nonzero(free)
         k = int(np.argmin(np.hypot(cols + 0.5 - corner[0], rows + 0.5 - corner[1])))
         assert nearest_free_cell(free, corner) == (cols[k], rows[k])
+
+
+def bfs_reachable(free: np.ndarray, a, b) -> bool:
+    """A plain breadth-first search over free cells through shared edges (the corner rule)."""
+    from collections import deque
+
+    height, width = free.shape
+    if not (free[a[1], a[0]] and free[b[1], b[0]]):
+        return False
+    seen, todo = {tuple(a)}, deque([tuple(a)])
+    while todo:
+        x, y = todo.popleft()
+        if (x, y) == tuple(b):
+            return True
+        for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            if 0 <= nx < width and 0 <= ny < height and free[ny, nx] and (nx, ny) not in seen:
+                seen.add((nx, ny))
+                todo.append((nx, ny))
+    return False
+
+
+def test_connected_equals_a_breadth_first_search():
+    from mnhs_taichi.grid import connected
+
+    rng = np.random.default_rng(12)
+    for _ in range(150):
+        free = random_grid(rng, (13, 17), 0.42)
+        a, b = (tuple(int(v) for v in rng.integers(0, (17, 13))) for _ in range(2))
+        assert connected(free, a, b) == bfs_reachable(free, a, b), (a, b)
