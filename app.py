@@ -168,43 +168,6 @@ def in_metres(args, grid_map) -> None:
         setattr(args, px_name, value / grid_map.resolution)
 
 
-def summary(grid_map, result, arch: str, out, path_out=None) -> str:
-    import math
-
-    config = result.config
-    timings = result.timings
-    stages = ", ".join(f"{k} {v:.2f}" for k, v in timings.items() if k != "total" and v >= 0.005)
-    state = {"found": "found", "no path": "NO PATH FOUND", "interrupted": "interrupted"}[result.status.value]
-    if result.feasible:
-        length = f"length {result.length:.2f} px"
-        if grid_map.has_scale:
-            length += f" = {result.length * grid_map.resolution:.3f} m"
-        if math.isfinite(result.ea_length) and config.refine and result.ea_length != result.length:
-            length += f" (EA best {result.ea_length:.2f} px before refinement)"
-    else:
-        length = "no collision-free path"
-    lines = [
-        f"map        {grid_map.name} ({grid_map.width}x{grid_map.height})  planner {config.planner}  "
-        f"arch {arch}  seed {result.seed}",
-        f"route      start {result.start} -> goal {result.goal}" + (f", robot radius {config.radius:g} px"
-                                                                    if config.radius else ""),
-        f"result     {state}: {length}",
-    ]
-    if config.planner == "ea":
-        count = len(result.history)
-        beta = f"beta {result.beta}" + (f" (grown from {config.beta})" if result.beta != config.beta else "")
-        lines.append(f"search     {count} generation{'s' * (count != 1)} x {config.population} individuals, "
-                     f"{beta}, alpha {config.alpha}")
-    else:
-        lines.append(f"search     grid MNHS, alpha {config.alpha}: {result.expanded} cells expanded")
-    lines.extend(f"note       {note}" for note in result.notes)
-    lines.append(f"time       {timings['total']:.2f} s ({stages})")
-    lines.append(f"recording  {out}")
-    if path_out is not None:
-        lines.append(f"path file  {path_out}")
-    return "\n".join(lines)
-
-
 def open_viewer(out) -> None:
     """Start the Rerun viewer on the recording, or say in one line why it cannot start here."""
     import os
@@ -274,6 +237,8 @@ def run(argv) -> int:
 
         pathfile.write(args.path_out, result, grid_map)
     if not args.quiet:
+        from mnhs_taichi.summary import summary
+
         print(summary(grid_map, result, arch, out, args.path_out))
     if args.open:
         open_viewer(out)
