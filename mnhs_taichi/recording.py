@@ -99,16 +99,19 @@ class RerunRecorder:
         self.rec = rr.RecordingStream("mnhs_taichi", recording_id=uuid.uuid4())
         self.rec.save(str(self.tmp))
         self.radius = 0.0
+        self.scale = 1.0
         self.generations = 0
 
     def on_start(self, problem) -> None:
         rr, rec = self.rr, self.rec
         rec.send_blueprint(blueprint(problem.config.planner), make_active=True, make_default=True)
         self.radius = float(problem.config.radius)
+        # Markers are sized for the paper's 1000 px maps and scale with the map, so they stay legible.
+        self.scale = float(np.clip(max(problem.free.shape) / 1000.0, 0.25, 8.0))
         rec.log("map", rr.Image(map_image(problem.base_free, problem.free, problem.unknown)), static=True)
-        rec.log("map/start", rr.Points2D([problem.source], radii=[8.0], colors=[COLOURS["start"]],
+        rec.log("map/start", rr.Points2D([problem.source], radii=[8.0 * self.scale], colors=[COLOURS["start"]],
                                          labels=["start"]), static=True)
-        rec.log("map/goal", rr.Points2D([problem.target], radii=[8.0], colors=[COLOURS["goal"]],
+        rec.log("map/goal", rr.Points2D([problem.target], radii=[8.0 * self.scale], colors=[COLOURS["goal"]],
                                         labels=["goal"]), static=True)
         config = {"map": problem.name, "seed": problem.seed, "start": list(problem.start),
                   "goal": list(problem.goal), "effective_beta": problem.beta, **asdict(problem.config),
@@ -121,12 +124,12 @@ class RerunRecorder:
     def on_generation(self, snap) -> None:
         rr, rec = self.rr, self.rec
         rec.set_time("generation", sequence=snap.generation)
-        rec.log("map/population", rr.Points2D(snap.waypoints.reshape(-1, 2), radii=2.5,
+        rec.log("map/population", rr.Points2D(snap.waypoints.reshape(-1, 2), radii=2.5 * self.scale,
                                               colors=[COLOURS["population"]]))
-        rec.log("map/best/waypoints", rr.Points2D(snap.best_waypoints, radii=6.0, colors=[COLOURS["waypoints"]]))
-        rec.log("map/best/edges", rr.LineStrips2D(list(snap.best_edges), radii=1.0, colors=[COLOURS["edges"]]))
+        rec.log("map/best/waypoints", rr.Points2D(snap.best_waypoints, radii=6.0 * self.scale, colors=[COLOURS["waypoints"]]))
+        rec.log("map/best/edges", rr.LineStrips2D(list(snap.best_edges), radii=1.0 * self.scale, colors=[COLOURS["edges"]]))
         rec.log("map/best/path", rr.LineStrips2D([snap.best_path] if len(snap.best_path) else [],
-                                                 radii=3.0, colors=[COLOURS["path"]]))
+                                                 radii=3.0 * self.scale, colors=[COLOURS["path"]]))
         record = snap.record
         for entity, value in (("fitness/best", record.best), ("fitness/mean", record.mean),
                               ("stats/feasible_share", record.feasible_share)):
@@ -145,7 +148,7 @@ class RerunRecorder:
     def on_finish(self, result) -> None:
         if not result.feasible:
             return
-        final = self.rr.LineStrips2D([result.path], radii=3.5, colors=[COLOURS["final"]])
+        final = self.rr.LineStrips2D([result.path], radii=3.5 * self.scale, colors=[COLOURS["final"]])
         if result.history:
             # It appears with the last generation, the EA's own paths stay as they were.
             self.rec.set_time("generation", sequence=result.history[-1].generation)
@@ -165,7 +168,7 @@ class RerunRecorder:
         times = np.linspace(0.0, duration, frames)
         distance = times * self.speed
         xy = np.stack([np.interp(distance, along, path[:, 0]), np.interp(distance, along, path[:, 1])], axis=1)
-        radius = max(self.radius, 4.0)
+        radius = max(self.radius, 4.0 * self.scale)
         self.rec.send_columns(
             "map/robot", indexes=[rr.TimeColumn("sim_time", duration=times)],
             columns=rr.Points2D.columns(positions=xy, radii=np.full(frames, radius),
