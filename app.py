@@ -210,7 +210,12 @@ def run(argv) -> int:
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", BackendWarning)
-            arch = mnhs_taichi.init(args.arch) if config.planner == "ea" else "none (grid search)"
+            if config.planner != "ea":
+                arch = "none (grid search)"
+            elif not planner.reachable:
+                arch = "none (start and goal are not connected)"
+            else:
+                arch = mnhs_taichi.init(args.arch)
         for warning in caught:
             if issubclass(warning.category, BackendWarning):
                 print(f"app.py: warning: {warning.message}", file=sys.stderr)

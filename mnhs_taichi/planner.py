@@ -36,9 +36,10 @@ class Planner:
     ``free -> backend``; a backend object's class is called with the new grid on :meth:`update_map`.
     ``observer``: see ``events.Observer``.
 
-    Construction only checks the problem (raising ``EndpointError`` or ``ValueError``); the line of
-    sight, the seed path and the first population are made at the first :meth:`step`, so a caller
-    can check the input before Taichi starts.
+    Construction only checks the problem (raising ``EndpointError`` or ``ValueError``) and whether
+    start and goal are connected at all (``reachable``; if not, the run ends at once with no path);
+    the line of sight, the seed path and the first population are made at the first :meth:`step`, so
+    a caller can check the input before Taichi starts, and need not start it for an unreachable goal.
     """
 
     def __init__(self, m, start=None, goal=None, config: PlannerConfig = PlannerConfig(), rng=0,
@@ -54,10 +55,13 @@ class Planner:
         self.base_free = self.map.free
         self.free, self.start, self.goal = problem_grid(self.base_free, config.radius, start, goal)
         self.source, self.target = cell_centre(self.start), cell_centre(self.goal)
+        t0 = time.perf_counter()
+        self.reachable = connected(self.free, self.start, self.goal)
         self.generation = 0
         self.generations = config.generations
         self.history: list[GenerationRecord] = []
         self.timings = dict.fromkeys(STAGES, 0.0)
+        self.timings["prepare"] = time.perf_counter() - t0   # the connectivity check
         self.notes: list[str] = []
         self.status: PlanStatus | None = None
         self.beta = config.beta
@@ -221,11 +225,10 @@ class Planner:
         t0 = time.perf_counter()
         self.frame = ea.Frame.between(self.source, self.target, (self.map.width, self.map.height))
         self.breeding = ea.Breeding(size=config.population, elite=config.elite, crossover=config.crossover)
-        # Connectivity first: an unreachable goal is answered before the line of sight is even built.
-        reachable = connected(self.free, self.start, self.goal)
-        self.sight = self._make_sight(self.free) if reachable else None
-        self.timings["prepare"] = time.perf_counter() - t0
-        if not reachable:
+        # An unreachable goal is answered before the line of sight is even built.
+        self.sight = self._make_sight(self.free) if self.reachable else None
+        self.timings["prepare"] += time.perf_counter() - t0
+        if not self.reachable:
             self.status = PlanStatus.NO_PATH
             self.notes.append("start and goal are not connected")
         elif config.seed_fraction > 0 and self._seed_path() is not None:
