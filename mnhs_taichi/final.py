@@ -46,11 +46,12 @@ class PathPool:
             self.kept = dict(sorted(self.kept.items(), key=lambda item: item[1][0])[:KEPT_PATHS])
 
     def candidates(self):
-        """The kept paths, best first, then (lazily) the rest of the last generation's feasible ones."""
+        """The kept paths, best first, then (lazily) every feasible path of the last generation (its
+        best may have been pruned from the pool; a repeat is checked again only if all before failed)."""
         yield from (path for _, path in sorted(self.kept.values(), key=lambda kept: kept[0]))
         if self.last is not None:
             exact, lengths, order = self.last
-            yield from (exact(p) for p in order[KEPT_PATHS:] if np.isfinite(lengths[p]))
+            yield from (exact(p) for p in order if np.isfinite(lengths[p]))
 
 
 def final_path(sight: Sight, ea_paths, fallbacks: list[np.ndarray], tighten: bool, timings: dict,
