@@ -159,6 +159,8 @@ def in_metres(args, grid_map) -> None:
             raise BadInput(f"--{px_name}-m {point[0]:g},{point[1]:g} is off the map (x in [{x0:g}, {x1:g}), "
                            f"y in [{y0:g}, {y1:g}) m)")
         setattr(args, px_name, cell_at((x, y)))
+    if args.radius_m is not None and args.radius:
+        raise BadInput("--radius and --radius-m give the same radius: give one")
     for name, px_name, unit in (("radius_m", "radius", "m"), ("speed_m", "speed", "m/s")):
         value = getattr(args, name)
         if value is None:

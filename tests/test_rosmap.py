@@ -173,6 +173,7 @@ def test_bad_yaml_is_one_line_naming_the_key(tmp_path, change, message):
     (["--map", "maps/lab.yaml", "--start-m", "100,2"], "--start-m 100,2 is off the map (x in [-6, 6), y in [-5, 5) m)"),
     (["--map", "maps/lab.yaml", "--start", "30,40", "--start-m", "-4.5,3"], "--start and --start-m name the same point"),
     (["--map", "maps/lab.yaml", "--radius-m", "-1"], "--radius-m must be a finite number of m >= 0"),
+    (["--map", "maps/lab.yaml", "--radius", "3", "--radius-m", "0.15"], "--radius and --radius-m give the same"),
     (["--map", "maps/maze.png", "--path-out", "/tmp/p.yaml"], "a nav_msgs/Path YAML is in metres"),
     (["--map", "maps/lab.yaml", "--path-out", "/tmp/p.txt"], "the suffix must be one of .json, .csv"),
     (["--map", "maps/lab.yaml", "--unknown", "maybe"], "invalid choice: 'maybe'"),

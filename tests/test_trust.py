@@ -1,5 +1,6 @@
 """Trust under races, interrupts, unreachable goals and odd machines: each case of issue 11, reproduced."""
 
+import ast
 import os
 import signal
 import subprocess
@@ -155,7 +156,7 @@ def test_arch_gpu_never_reports_a_software_rasteriser_as_a_gpu():
          "print(repr((gpu, vulkan, [str(w.message) for w in seen])))\n"],
         cwd=PROJECT, capture_output=True, text=True, timeout=180)
     assert done.returncode == 0, done.stderr
-    gpu, vulkan, messages = eval(done.stdout.strip().splitlines()[-1])
+    gpu, vulkan, messages = ast.literal_eval(done.stdout.strip().splitlines()[-1])
     if vulkan.startswith("vulkan (software: "):   # Mesa's lavapipe, say: usable, but not a GPU
         assert gpu in ("x64", "arm64") and any("software rasteriser" in m for m in messages)
     elif vulkan.startswith("none: "):             # no Vulkan driver at all
