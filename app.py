@@ -181,21 +181,13 @@ def open_viewer(out) -> None:
     subprocess.Popen([sys.executable, "-m", "rerun", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
-def run(argv) -> int:
+def run(argv, interrupted: list) -> int:
+    """The run itself; ``interrupted`` becomes non-empty at the first Ctrl-C (see :func:`main`)."""
     from mnhs_taichi import EndpointError, MapError
     from mnhs_taichi.pathfile import PathFileError
     from mnhs_taichi.recording import RecordingError, RerunRecorder
     from mnhs_taichi.runtime import BackendError
 
-    interrupted = []
-
-    def on_interrupt(signum, frame):
-        interrupted.append(signum)
-        signal.signal(signal.SIGINT, signal.default_int_handler)  # a second Ctrl-C stops at once
-
-    # From here on a Ctrl-C only raises a flag, polled between the stages (an exception raised inside
-    # Taichi's start-up could be swallowed there).
-    signal.signal(signal.SIGINT, on_interrupt)
     try:
         args = build_parser().parse_args(joined_values(list(sys.argv[1:] if argv is None else argv)))
         grid_map, config, planner, out = prepare(args)
@@ -255,9 +247,18 @@ def run(argv) -> int:
 
 
 def main(argv=None) -> int:
-    previous = signal.getsignal(signal.SIGINT)
+    # Before anything is imported, a first Ctrl-C only raises a flag, polled between the stages: an
+    # exception raised inside an import or Taichi's start-up can be swallowed there (Python ignores
+    # exceptions in weakref callbacks, for one). A second Ctrl-C raises KeyboardInterrupt at once.
+    interrupted = []
+
+    def on_interrupt(signum, frame):
+        interrupted.append(signum)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+    previous = signal.signal(signal.SIGINT, on_interrupt)
     try:
-        return run(argv)
+        return run(argv, interrupted)
     except KeyboardInterrupt:
         print("app.py: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -59,8 +59,10 @@ def test_two_runs_on_one_out_leave_one_complete_recording(maps, tmp_path):
 
 
 def test_ctrl_c_at_start_up_exits_130_in_one_line():
+    # 0.3 s: inside the package's imports, past Python's own start-up (its first ~50 ms, before
+    # app.py runs, are the interpreter's, whatever a script does).
     run = start_app("--map", "maze.png", "--out", "/tmp/never-written.rrd")
-    time.sleep(0.1)
+    time.sleep(0.3)
     run.send_signal(signal.SIGINT)
     stdout, stderr = run.communicate(timeout=120)
     assert run.returncode == 130, stderr
