@@ -23,8 +23,8 @@ class PathPool:
     """The best distinct feasible paths px seen since the last :meth:`clear`, and the last generation.
 
     ``exact(p)`` turns individual p's vertex path into px with the exact source and goal; it is
-    called for the kept paths when they are added, and for the rest of the last generation only
-    when :meth:`candidates` needs them."""
+    called for the kept paths when they are added, and for the last generation's only when
+    :meth:`candidates` gets that far."""
 
     def __init__(self):
         self.kept: dict[bytes, tuple[float, np.ndarray]] = {}

@@ -165,6 +165,8 @@ class Planner:
         self._forget()
 
     def _forget(self) -> None:
+        if not self._started:   # the set-up has yet to answer from connectivity: on this grid and start
+            self.reachable = connected(self.free, self.start, self.goal)
         self._pool.clear()
         self._scorer.forget()
         self._fallback, self._fallback_stale = None, True

@@ -100,7 +100,6 @@ class RerunRecorder:
         self.rec.save(str(self.tmp))
         self.radius = 0.0
         self.scale = 1.0
-        self.generations = 0
 
     def on_start(self, problem) -> None:
         rr, rec = self.rr, self.rec
@@ -135,7 +134,6 @@ class RerunRecorder:
                               ("stats/feasible_share", record.feasible_share)):
             if math.isfinite(value):
                 rec.log(entity, rr.Scalars([value]))
-        self.generations += 1
 
     def on_search_step(self, frame) -> None:
         rr, rec = self.rr, self.rec

@@ -14,7 +14,7 @@ from typing import Protocol
 
 import numpy as np
 
-from mnhs_taichi.geometry import segment_blocked
+from mnhs_taichi.geometry import segments_blocked
 
 
 class Sight(Protocol):
@@ -38,12 +38,10 @@ class ReferenceSight:
         i, j = np.triu_indices(n, 1)
         for p in range(count):
             a, b = exact[p, i], exact[p, j]
-            free = ~np.array([segment_blocked(self.free, s, t) for s, t in zip(a, b)], dtype=bool)
+            free = ~segments_blocked(self.free, a, b)
             length = np.where(free, np.hypot(*(b - a).T), np.inf).astype(np.float32)
             adj[p, i, j] = adj[p, j, i] = length
         return adj
 
     def segments(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        a = np.asarray(a, dtype=np.float64).reshape(-1, 2)
-        b = np.asarray(b, dtype=np.float64).reshape(-1, 2)
-        return np.array([not segment_blocked(self.free, s, t) for s, t in zip(a, b)], dtype=bool)
+        return ~segments_blocked(self.free, a, b)

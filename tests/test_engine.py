@@ -250,3 +250,17 @@ def test_segment_lie_is_really_blocked():
     free = np.ones((100, 100), dtype=bool)
     free[:85, 50:52] = False
     assert segment_blocked(free, (10, 33), (90, 33)) and LyingSight(free).segments([[10, 33]], [[90, 33]])[0]
+
+
+def test_update_map_before_the_first_step_is_what_connectivity_answers_for():
+    walled = np.ones((60, 80), dtype=bool)
+    walled[:, 40:44] = False
+    planner = Planner(walled, config=PlannerConfig(population=20, generations=8))
+    assert not planner.reachable
+    planner.update_map(np.ones((60, 80), dtype=bool))   # the wall is gone before anything ran
+    assert planner.reachable
+    result = planner.run()
+    assert result.feasible and validate_path(np.ones((60, 80), dtype=bool), result.path)
+    again = Planner(np.ones((60, 80), dtype=bool), config=PlannerConfig(generations=8))
+    again.update_map(walled)
+    assert again.run().notes == ["start and goal are not connected"]
