@@ -181,22 +181,12 @@ def open_viewer(out) -> None:
     subprocess.Popen([sys.executable, "-m", "rerun", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
-def run(argv, interrupted: list) -> int:
-    """The run itself; ``interrupted`` becomes non-empty at the first Ctrl-C (see :func:`main`)."""
-    from mnhs_taichi import EndpointError, MapError
-    from mnhs_taichi.pathfile import PathFileError
-    from mnhs_taichi.recording import RecordingError, RerunRecorder
+def planned(args, config, planner, recorder, interrupted: list):
+    """Start the backend, run the planner into ``recorder`` and close it: ``(result, arch)``, or
+    ``(None, None)`` once a backend error has been reported."""
     from mnhs_taichi.runtime import BackendError
 
-    try:
-        args = build_parser().parse_args(joined_values(list(sys.argv[1:] if argv is None else argv)))
-        grid_map, config, planner, out = prepare(args)
-        recorder = RerunRecorder(out, speed=args.speed)
-    except (BadInput, MapError, EndpointError, RecordingError, PathFileError, ValueError) as error:
-        print(f"app.py: error: {error}", file=sys.stderr)
-        return EXIT_BAD_INPUT
     if interrupted:
-        recorder.abort()
         raise KeyboardInterrupt
     try:
         import mnhs_taichi
@@ -214,10 +204,9 @@ def run(argv, interrupted: list) -> int:
             if issubclass(warning.category, BackendWarning):
                 print(f"app.py: warning: {warning.message}", file=sys.stderr)
     except (BackendError, ValueError) as error:
-        recorder.abort()
         print(f"app.py: error: {error}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    from mnhs_taichi.events import Observers, PlanStatus
+        return None, None
+    from mnhs_taichi.events import Observers
     from mnhs_taichi.progress import Progress
 
     recorder.context["arch"] = arch
@@ -225,12 +214,35 @@ def run(argv, interrupted: list) -> int:
     try:
         planner.observer = Observers(recorder, progress)
         result = planner.run(should_stop=lambda: bool(interrupted))
-    except BaseException:
+    finally:
         progress.close()
+    recorder.close()
+    return result, arch
+
+
+def run(argv, interrupted: list) -> int:
+    """The run itself; ``interrupted`` becomes non-empty at the first Ctrl-C (see :func:`main`)."""
+    from mnhs_taichi import EndpointError, MapError
+    from mnhs_taichi.pathfile import PathFileError
+    from mnhs_taichi.recording import RecordingError, RerunRecorder
+
+    try:
+        args = build_parser().parse_args(joined_values(list(sys.argv[1:] if argv is None else argv)))
+        grid_map, config, planner, out = prepare(args)
+        recorder = RerunRecorder(out, speed=args.speed)
+    except (BadInput, MapError, EndpointError, RecordingError, PathFileError, ValueError) as error:
+        print(f"app.py: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    try:
+        result, arch = planned(args, config, planner, recorder, interrupted)
+    except BaseException:   # a second Ctrl-C included: the half-written recording goes, an older one stays
         recorder.abort()
         raise
-    progress.close()
-    recorder.close()
+    if result is None:
+        recorder.abort()
+        return EXIT_BAD_INPUT
+    from mnhs_taichi.events import PlanStatus
+
     if args.path_out is not None:
         from mnhs_taichi import pathfile
 

@@ -92,12 +92,16 @@ class RerunRecorder:
             handle, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent)
         except OSError as error:
             raise RecordingError(f"{self.path}: cannot write in {self.path.parent}: {error.strerror}") from None
-        os.close(handle)
         self.tmp = Path(tmp)
         self.speed = float(speed)
         self.context = dict(context or {})
-        self.rec = rr.RecordingStream("mnhs_taichi", recording_id=uuid.uuid4())
-        self.rec.save(str(self.tmp))
+        try:
+            os.close(handle)
+            self.rec = rr.RecordingStream("mnhs_taichi", recording_id=uuid.uuid4())
+            self.rec.save(str(self.tmp))
+        except BaseException:   # a Ctrl-C here included: no temporary file is left behind
+            self.tmp.unlink(missing_ok=True)
+            raise
         self.radius = 0.0
         self.scale = 1.0
 
@@ -174,9 +178,13 @@ class RerunRecorder:
 
     def close(self) -> Path:
         """Finish the file and move it into place (atomically replacing an older one)."""
-        self.rec.flush()
-        self.rec.disconnect()
-        os.replace(self.tmp, self.path)
+        try:
+            self.rec.flush()
+            self.rec.disconnect()
+            os.replace(self.tmp, self.path)
+        except BaseException:   # a second Ctrl-C while the file is finished: drop it, keep the old one
+            self.tmp.unlink(missing_ok=True)
+            raise
         return self.path
 
     def abort(self) -> None:
