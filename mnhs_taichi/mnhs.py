@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mnhs_taichi.mnhs_core import SearchInterrupted, _Search, _search  # noqa: F401  (SearchInterrupted: API)
+from mnhs_taichi.mnhs_core import SearchInterrupted, _Search, _search, _search_grid_one  # noqa: F401  (SearchInterrupted: API)
 
 STOPS = ("optimal", "first")
 HEURISTICS = ("euclidean", "squared")
@@ -111,6 +111,9 @@ def _result(found: _Search, path: np.ndarray, order: np.ndarray, trace) -> Searc
                         order=order, trace=trace)
 
 
+SPECIALISED_A_STAR = True   # alpha = 1 on the grid runs mnhs_core._search_grid_one (False: the general core)
+
+
 def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int = 8,
               heuristic: str = "euclidean", stop: str = "optimal", record: bool = False,
               interrupt: Callable[[], bool] | None = None) -> SearchResult:
@@ -156,7 +159,10 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
 
     source = (start[1] + 1) * stride + start[0] + 1
     target = goal_y * stride + goal_x
-    found = _search(source, target, len(cells), expand, h, alpha, stop, record, interrupt)
+    if alpha == 1 and SPECIALISED_A_STAR:   # A*: the specialised loop, the same expansions in the same order
+        found = _search_grid_one(cells, source, target, straight, diagonal, h, record, interrupt)
+    else:
+        found = _search(source, target, len(cells), expand, h, alpha, stop, record, interrupt)
 
     def to_cells(nodes) -> np.ndarray:
         nodes = np.asarray(nodes, dtype=np.int64)

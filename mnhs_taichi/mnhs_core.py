@@ -5,6 +5,7 @@ found by bisection. Per-node state lives in flat arrays (lists of floats/ints sh
 a ``bytearray``), never in per-node objects.
 """
 
+import heapq
 import math
 from bisect import bisect_left, bisect_right, insort
 from collections.abc import Callable, Iterable
@@ -50,6 +51,17 @@ def _take(frontier: list, alpha: int) -> list:
 
 def _neg_f(entry: tuple) -> float:
     return entry[0]
+
+
+def _finished(found: bool, source: int, target: int, g: list, parent: list, expanded: int, order: list,
+              trace) -> _Search:
+    """The search's result: the path back from ``target`` through ``parent`` when ``found``."""
+    if not found:
+        return _Search([], math.inf, expanded, order, trace)
+    path = [target]
+    while path[-1] != source:
+        path.append(parent[path[-1]])
+    return _Search(path[::-1], g[target], expanded, order, trace)
 
 
 def _search(source: int, target: int, size: int, expand: Callable[[int], Iterable[tuple[int, float]]],
@@ -123,9 +135,54 @@ def _search(source: int, target: int, size: int, expand: Callable[[int], Iterabl
                 push(frontier, (-(g_new + heuristic(nb)), g_new, -seq, nb))
                 seq += 1
         step += 1
-    if not found:
-        return _Search([], math.inf, expanded, order, trace)
-    path = [target]
-    while path[-1] != source:
-        path.append(parent[path[-1]])
-    return _Search(path[::-1], g[target], expanded, order, trace)
+    return _finished(found, source, target, g, parent, expanded, order, trace)
+
+
+def _search_grid_one(cells: bytes, source: int, target: int, straight: tuple, diagonal: tuple,
+                     heuristic: Callable[[int], float], record: bool,
+                     interrupt: Callable[[], bool] | None = None) -> _Search:
+    """:func:`_search` with one neuron (A*) specialised for a padded grid ``cells`` (1 = free): a
+    binary heap with lazy deletion instead of the sorted list, the moves inlined. Entries are
+    ``(f, -g, seq, node)``, the same order as :func:`_search`'s, so it expands the same nodes in the
+    same order and returns the same path. ``straight``: offsets; ``diagonal``: (offset, x-side
+    offset, y-side offset), a diagonal move needing both sides free."""
+    push, pop = heapq.heappush, heapq.heappop
+    moves = [(offset, 0, 0, 1.0) for offset in straight] + [(o, x, y, math.sqrt(2.0)) for o, x, y in diagonal]
+    size = len(cells)
+    g = [math.inf] * size
+    parent = [-1] * size
+    closed = bytearray(size)
+    g[source] = 0.0
+    frontier = [(heuristic(source), -0.0, 0, source)]
+    order = [source]
+    trace = [] if record else None
+    seq = 1
+    expanded = 0
+    found = False
+    while frontier:
+        _, minus_g, _, node = pop(frontier)
+        g_node = -minus_g
+        if g_node != g[node] or closed[node]:
+            continue   # stale: the node was reached again with a better g, or already expanded
+        if node == target:
+            found = True
+            break
+        if interrupt is not None and not expanded & 1023 and interrupt():
+            raise SearchInterrupted
+        closed[node] = 1
+        if record:
+            trace.append((expanded, 0, node))
+        expanded += 1
+        for offset, side_x, side_y, cost in moves:
+            nb = node + offset
+            if cells[nb] and (not side_x or (cells[node + side_x] and cells[node + side_y])):
+                g_new = g_node + cost
+                if g_new < g[nb]:
+                    if g[nb] == math.inf:
+                        order.append(nb)
+                    g[nb] = g_new
+                    parent[nb] = node
+                    closed[nb] = 0
+                    push(frontier, (g_new + heuristic(nb), -g_new, seq, nb))
+                    seq += 1
+    return _finished(found, source, target, g, parent, expanded, order, trace)

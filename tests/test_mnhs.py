@@ -178,3 +178,25 @@ def test_grid_costs_equal_the_published_moving_ai_optima(movingai, name):
     p = problems[picks[len(picks) // 2]]
     two = mnhs_grid(grid, p.start, p.goal, alpha=2)
     assert abs(two.cost - p.optimal) <= movingai_tolerance(p.optimal)
+
+
+@pytest.mark.parametrize("connectivity,heuristic", [(8, "euclidean"), (4, "euclidean"), (8, "squared")])
+def test_the_specialised_a_star_loop_is_the_general_core(monkeypatch, connectivity, heuristic):
+    import mnhs_taichi.mnhs as module
+
+    rng = np.random.default_rng(3)
+    found = 0
+    for _ in range(6):
+        free = rng.random((40, 50)) >= 0.3
+        free[0, 0] = free[-1, -1] = True
+        runs = []
+        for specialised in (True, False):
+            monkeypatch.setattr(module, "SPECIALISED_A_STAR", specialised)
+            runs.append(mnhs_grid(free, (0, 0), (49, 39), alpha=1, connectivity=connectivity,
+                                  heuristic=heuristic, record=True))
+        fast, core = runs
+        assert fast.status == core.status and fast.cost == core.cost and fast.expanded == core.expanded
+        assert np.array_equal(fast.path, core.path) and np.array_equal(fast.order, core.order)
+        assert np.array_equal(fast.trace, core.trace)
+        found += fast.status is SearchStatus.FOUND
+    assert found >= 2
