@@ -194,7 +194,7 @@ def planned(args, config, planner, recorder, interrupted: list):
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", BackendWarning)
-            if config.planner != "ea":
+            if config.planner == "mnhs":
                 arch = "none (grid search)"
             elif not planner.reachable:
                 arch = "none (start and goal are not connected)"

@@ -12,7 +12,7 @@ import numpy as np
 
 from mnhs_taichi.mnhs import STOPS
 
-PLANNERS = ("ea", "mnhs")
+PLANNERS = ("ea", "mnhs", "exact")
 
 
 class ConfigError(ValueError):
@@ -42,7 +42,7 @@ class PlannerConfig:
     monotone: bool = _param(False, "keep only edges that go forward (paper IV-A: no moving back)")
     stop: str = _param("optimal", "MNHS stopping rule: optimal (neuron 1 takes the goal) or first",
                        choices=STOPS)
-    planner: str = _param("ea", "ea: the fused EA + MNHS planner; mnhs: grid MNHS alone", choices=PLANNERS)
+    planner: str = _param("ea", "ea: the fused EA + MNHS planner; mnhs: grid MNHS alone; exact: the exact any-angle optimum", choices=PLANNERS)
     seed_fraction: float = _param(0.2, "share of the first population seeded from a coarse-grid path "
                                        "(0: the paper's random start)")
     grow_beta: bool = _param(True, "let beta grow to fit the seed path's waypoints")

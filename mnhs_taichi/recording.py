@@ -61,6 +61,9 @@ def blueprint(planner: str = "ea"):
     import rerun.blueprint as rrb
 
     config = rrb.TextDocumentView(origin="config", name="config")
+    if planner == "exact":   # one answer, no generations: the map and the config
+        return rrb.Blueprint(rrb.Horizontal(rrb.Spatial2DView(origin="map", name="map"), config,
+                                            column_shares=[3, 1]), collapse_panels=True)
     if planner == "mnhs":
         whole_search = rrb.VisibleTimeRange("search_step", start=rrb.TimeRangeBoundary.infinite(),
                                             end=rrb.TimeRangeBoundary.cursor_relative())

@@ -29,6 +29,8 @@ def summary(grid_map, result, arch: str, out, path_out=None) -> str:
         beta = f"beta {result.beta}" + (f" (grown from {config.beta})" if result.beta != config.beta else "")
         lines.append(f"search     {count} generation{'s' * (count != 1)} x {config.population} individuals, "
                      f"{beta}, alpha {config.alpha}")
+    elif config.planner == "exact":
+        lines.append(f"search     exact: A* on the convex-corner visibility graph, {result.expanded} corners expanded")
     else:
         lines.append(f"search     grid MNHS, alpha {config.alpha}: {result.expanded} cells expanded")
     lines.extend(f"note       {note}" for note in result.notes)

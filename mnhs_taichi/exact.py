@@ -1,0 +1,255 @@
+"""``planner="exact"``: the exact any-angle optimum, the paper's beta -> infinity end.
+
+A shortest path among the obstacle squares bends only at convex obstacle corners: lattice points
+with exactly one of their four cells blocked (SPEC, "Engine"). So the optimum is a shortest path on
+the visibility graph of those corners, the start and the goal, found here by MNHS with one neuron
+(A*, ``mnhs_core``) under the Euclidean heuristic, which is consistent on that graph.
+
+The graph is never built. Expanding a node is one launch of ``kernels/corners.py`` over every node
+at once, which keeps an edge only when it is
+
+- useful: the far node is open, and the edge improves its g and keeps g + h under the goal's g;
+- tangent at the far corner (both obstacle edges there on one side of the line) and taut at the
+  near one (the path turns around its obstacle cell, for the arrival direction the search has):
+  an optimal path does both at every bend (Oh & Leong's taut-path pruning);
+- in sight by the exact integer rule (touching allowed, diagonal pinch points closed);
+
+the cheap tests first, so the line-of-sight walk runs only for the few candidates left.
+
+The optimum touches the corners it bends at. The path reported moves each of its corners, and every
+corner its segments touch on the way, ``CORNER_OFFSET`` px diagonally away from the corner's
+obstacle cell; that path then passes the strict float64 rule (touching blocked) of ``geometry.py``
+and is at most ``2 CORNER_OFFSET`` px per corner longer than the optimum.
+"""
+
+import heapq
+import itertools
+import math
+import time
+
+import numpy as np
+
+from mnhs_taichi.config import PlannerConfig
+from mnhs_taichi.events import PlanResult, PlanStatus, Problem, notify
+from mnhs_taichi.geometry import keeps_clearance, path_length, validate_path
+from mnhs_taichi.grid import as_grid_map, cell_centre, connected, problem_grid
+from mnhs_taichi.mnhs_core import SearchInterrupted
+from mnhs_taichi.runtime import ensure_started
+
+
+def padded_clearance(grid: np.ndarray) -> np.ndarray:
+    """(H, W) float32: each cell centre's distance to the nearest obstacle cell centre (OpenCV)."""
+    import cv2
+
+    return np.ascontiguousarray(cv2.distanceTransform(grid, cv2.DIST_L2, cv2.DIST_MASK_PRECISE), dtype=np.float32)
+
+CORNER_OFFSET = 1e-7   # px; the nearest a segment between lattice points passes a corner it misses is
+                       # about 0.25 / map size px (2.5e-4 on 1000 px), far beyond this
+_POLL = 64             # expansions between two polls of the interrupt callback
+GREEDY_WEIGHT = 2.0    # the first run's heuristic weight: a bound fast, not the optimum
+BATCH = 16             # nodes expanded per kernel launch
+GREEDY_LIMIT = 3000    # expansions the greedy run may take
+
+
+class CornerGraph:
+    """The convex corners of ``free`` (H, W) bool in the kernels' doubled coordinates.
+
+    ``grid``: the map padded with one obstacle cell, uint8 (1 = free), and its ``clearance``;
+    ``corners`` (N, 2) int64;
+    ``quadrant`` (N, 2) int64: the direction (sx, sy) = (+-1, +-1) from each corner to its obstacle
+    cell; ``lookup`` (H + 3, W + 3, 2): the same for every lattice point, (0, 0) where it is no
+    convex corner.
+    """
+
+    def __init__(self, free: np.ndarray):
+        blocked = np.pad(~np.asarray(free, dtype=bool), 1, constant_values=True)
+        self.grid = np.ascontiguousarray(~blocked, dtype=np.uint8)
+        self.clearance = padded_clearance(self.grid)
+        # Lattice point (i, j) of the padded grid has cells (j-1, i-1), (j-1, i), (j, i-1), (j, i).
+        around = np.pad(blocked, 1, constant_values=True).astype(np.int64)
+        up_left, up_right = around[:-1, :-1], around[:-1, 1:]
+        down_left, down_right = around[1:, :-1], around[1:, 1:]
+        convex = up_left + up_right + down_left + down_right == 1
+        sx = np.where(convex, down_right + up_right - up_left - down_left, 0)
+        sy = np.where(convex, down_left + down_right - up_left - up_right, 0)
+        self.lookup = np.stack([sx, sy], axis=-1)
+        j, i = np.nonzero(convex)
+        self.corners = np.stack([2 * i, 2 * j], axis=1).astype(np.int64)
+        self.quadrant = self.lookup[j, i].astype(np.int64)
+
+    @staticmethod
+    def doubled(point) -> np.ndarray:
+        """A point (x, y) px (on the half-integer lattice) in doubled padded coordinates."""
+        return np.rint((np.asarray(point, dtype=np.float64) + 1.0) * 2.0).astype(np.int64)
+
+    @staticmethod
+    def to_px(points: np.ndarray) -> np.ndarray:
+        return np.asarray(points, dtype=np.float64) / 2.0 - 1.0
+
+    def touched(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The convex corners strictly inside segment a-b (doubled), in order from a."""
+        d = b - a
+        n = math.gcd(int(abs(d[0])), int(abs(d[1])))
+        if n < 2:
+            return np.zeros((0, 2), dtype=np.int64)
+        points = a + np.arange(1, n)[:, None] * (d // n)
+        points = points[(points % 2 == 0).all(axis=1)]
+        quad = self.lookup[points[:, 1] // 2, points[:, 0] // 2]
+        return points[(quad != 0).any(axis=1)]
+
+
+class _Search:
+    """Best-first runs on one corner graph between two points (the kernels' arrays, reused)."""
+
+    def __init__(self, graph: CornerGraph, source, target, should_stop=None, batch: int = BATCH):
+        from kernels import corners as kernel
+
+        self.kernel, self.graph, self.should_stop, self.batch = kernel, graph, should_stop, batch
+        points = np.concatenate([graph.corners, graph.doubled([source, target])])
+        quadrant = np.concatenate([graph.quadrant, np.zeros((2, 2), dtype=np.int64)])
+        order, self.tiles = kernel.tiles(points, quadrant)
+        self.points = points[order]
+        self.nodes = np.ascontiguousarray(np.concatenate([self.points, quadrant[order]], axis=1))
+        where = np.argsort(order)
+        self.start, self.goal = int(where[len(points) - 2]), int(where[len(points) - 1])
+        n = len(points)
+        self.state = np.zeros((n, 2))   # h, g
+        self.state[:, 0] = 0.5 * np.hypot(*(self.points - self.points[self.goal]).T.astype(np.float64))
+        self.hits = np.zeros((batch * n + 1, 2), dtype=np.int64)
+        self.steps = np.zeros(batch * n)
+        self.expanded = 0
+
+    def run(self, weight: float = 1.0, bound: float = math.inf, limit: int | None = None):
+        """Best-first search on f = g + weight h, keeping only nodes with g + h < ``bound``:
+        ``(node ids, cost)``, ([], inf) when no path is under the bound or after ``limit`` expansions.
+        ``weight = 1`` is A*, optimal.
+
+        Each step expands the ``batch`` best open nodes in one launch (neurons of one step, as MNHS
+        has them, but all from the front). A node whose g improves later is opened again, so the
+        result is the same as one node a step; the goal ends the search only as the best node."""
+        kernel, graph, points, state = self.kernel, self.graph, self.points, self.state
+        h, g = state[:, 0], state[:, 1]
+        g[:] = math.inf
+        g[self.start] = 0.0
+        parent = np.full(len(points), -1, dtype=np.int64)
+        goal, target = self.goal, points[self.goal]
+        open_list = [(weight * h[self.start], 0.0, 0, self.start)]
+        seq = 1
+        budget = math.inf if limit is None else self.expanded + limit
+        while open_list and self.expanded < budget:
+            if self.should_stop is not None and self.should_stop():
+                raise SearchInterrupted
+            batch = []
+            while open_list and len(batch) < self.batch:
+                entry = heapq.heappop(open_list)
+                node = entry[3]
+                if entry[1] != g[node]:
+                    continue   # stale: the node was reached again with a better g
+                if node == goal:
+                    if not batch:
+                        path = [goal]
+                        while path[-1] != self.start:
+                            path.append(int(parent[path[-1]]))
+                        return path[::-1], float(g[goal])
+                    heapq.heappush(open_list, entry)   # it waits until it is the best
+                    break
+                batch.append(node)
+            if not batch:
+                break
+            self.expanded += len(batch)
+            rows = np.asarray(batch, dtype=np.int64)
+            arrival = np.where((parent[rows] >= 0)[:, None], points[rows] - points[np.maximum(parent[rows], 0)], 0)
+            k, seen, lengths = kernel.expand(graph.grid, graph.clearance, self.nodes, self.tiles, state,
+                                             np.column_stack([rows, arrival]), self.hits, self.steps, target,
+                                             min(bound, g[goal]))
+            for node, c, length in zip(rows[k].tolist(), seen.tolist(), lengths.tolist()):
+                g_new = g[node] + length
+                if g_new < g[c]:
+                    g[c] = g_new
+                    parent[c] = node
+                    heapq.heappush(open_list, (g_new + weight * h[c], g_new, seq, c))
+                    seq += 1
+        return [], math.inf
+
+
+def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: CornerGraph | None = None):
+    """The exact shortest path between the points ``source`` and ``target`` (x, y) px, each a cell
+    centre or a lattice point: ``(vertices (K, 2) int64 doubled, length px, expanded)``, vertices
+    empty and length inf when there is none. ``should_stop`` is polled while it searches.
+
+    Two runs: a greedy one (f = g + 2 h) finds a path in few expansions, and its length bounds the
+    optimal run, whose expansions then look only at corners that could still beat it. Where the
+    greedy run is no quicker (a maze: every corridor must be tried either way), it gives up after
+    ``GREEDY_LIMIT`` expansions and the optimal run goes unbounded."""
+    ensure_started()
+    search = _Search(graph if graph is not None else CornerGraph(free), source, target, should_stop)
+    path, cost = search.run(weight=GREEDY_WEIGHT, limit=GREEDY_LIMIT)
+    better, best = search.run(bound=cost * (1.0 + 1e-12) + 1e-9 if path else math.inf)
+    if better:
+        path, cost = better, best
+    if not path:
+        return np.zeros((0, 2), dtype=np.int64), math.inf, search.expanded
+    return search.points[path], cost, search.expanded
+
+
+def clear_of_corners(graph: CornerGraph, vertices: np.ndarray, offset: float = CORNER_OFFSET) -> np.ndarray:
+    """The path through doubled ``vertices`` in px, every corner it touches (bends included) moved
+    ``offset`` px diagonally away from that corner's obstacle cell."""
+    if len(vertices) == 0:
+        return np.zeros((0, 2))
+    points = [vertices[0]]
+    for a, b in itertools.pairwise(vertices):
+        points.extend(graph.touched(a, b))
+        points.append(b)
+    points = np.asarray(points, dtype=np.int64)
+    inside = (points % 2 == 0).all(axis=1)
+    away = np.zeros((len(points), 2))
+    away[inside] = graph.lookup[points[inside, 1] // 2, points[inside, 0] // 2]
+    return graph.to_px(points) - offset * away
+
+
+class ExactPlanner:
+    """The exact any-angle optimum from cell ``start`` to ``goal`` on ``m`` (obstacles grown by
+    ``config.radius``); ``run`` searches once. Construction checks the problem."""
+
+    def __init__(self, m, start=None, goal=None, config: PlannerConfig = PlannerConfig(), seed=0, observer=None):  # noqa: B008
+        self.map = as_grid_map(m)
+        self.config, self.seed, self.observer = config, seed, observer
+        self.free, self.start, self.goal = problem_grid(self.map.free, config.radius, start, goal)
+        self.reachable = connected(self.free, self.start, self.goal)
+
+    def run(self, should_stop=None) -> PlanResult:
+        """Search once; ``should_stop`` is polled during the search (status INTERRUPTED)."""
+        config, observer, free = self.config, self.observer, self.free
+        source, target = cell_centre(self.start), cell_centre(self.goal)
+        t_begin = time.perf_counter()
+        notify(observer, "on_start", Problem(free, self.map.free, self.start, self.goal, source, target, config,
+                                             self.seed, 0, self.map.name, self.map.unknown, self.map.resolution,
+                                             self.map.origin))
+        status, notes, path, expanded = PlanStatus.NO_PATH, [], np.zeros((0, 2)), 0
+        if not self.reachable:
+            notes.append("start and goal are not connected")
+        else:
+            notify(observer, "on_stage", "search", True)
+            graph = CornerGraph(free)
+            try:
+                vertices, _, expanded = shortest_path(free, source, target, should_stop, graph)
+                path = clear_of_corners(graph, vertices)
+            except SearchInterrupted:
+                status = PlanStatus.INTERRUPTED
+            notify(observer, "on_stage", "search", False)
+        timings = {"search": time.perf_counter() - t_begin}
+        t0 = time.perf_counter()
+        valid = len(path) > 0 and validate_path(free, path) and keeps_clearance(self.map.free, path, config.radius)
+        timings["validate"] = time.perf_counter() - t0
+        if valid:
+            status = PlanStatus.FOUND
+        elif len(path):
+            notes.append("the exact path failed the float64 check (a bug: please report it)")
+        timings["total"] = time.perf_counter() - t_begin
+        result = PlanResult(
+            path=path if valid else np.zeros((0, 2)), length=path_length(path) if valid else math.inf,
+            feasible=valid, status=status, history=[], start=self.start, goal=self.goal, beta=0,
+            timings=timings, seed=self.seed, config=config, expanded=expanded, notes=notes)
+        notify(observer, "on_finish", result)
+        return result

@@ -1,0 +1,205 @@
+"""The exact planner (issue 12): its integer line of sight against a rational reference, its lengths
+against the independent exact optima of the Moving AI problems and against the rectangle oracle,
+and the corner rule."""
+
+import json
+import math
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from cli import block_image, run_app
+from conftest import MOVINGAI, random_grid
+from rrd import blueprint_views, read_recording
+
+from mnhs_taichi import PlannerConfig, PlanStatus, plan
+from mnhs_taichi.exact import CornerGraph
+from mnhs_taichi.geometry import keeps_clearance, path_length, validate_path
+from mnhs_taichi.movingai import parse_map
+from mnhs_taichi.oracles.rectangles import any_angle_optimum
+
+EXACT = PlannerConfig(planner="exact")
+
+
+def _inside_interval(a, d, lo, hi):
+    """Liang-Barsky on one axis: the t range where a + t d lies in [lo, hi] (None: empty)."""
+    if d == 0:
+        return (Fraction(0), Fraction(1)) if lo <= a <= hi else None
+    t1, t2 = (lo - a) / d, (hi - a) / d
+    return min(t1, t2), max(t1, t2)
+
+
+def reference_free(free: np.ndarray, a, b) -> bool:
+    """The exact rule by brute force in rationals: the segment a-b (x, y) enters no open obstacle
+    square (the outside included), runs along no edge between two obstacle cells and passes no
+    point where two obstacle cells touch diagonally."""
+    height, width = free.shape
+    blocked = np.pad(~free, 1, constant_values=True)   # blocked[r + 1, c + 1] is cell (r, c)
+    (ax, ay), (bx, by) = (Fraction(v) for v in a), (Fraction(v) for v in b)
+    dx, dy = bx - ax, by - ay
+
+    def at(t):
+        return ax + t * dx, ay + t * dy
+
+    for r, c in zip(*np.nonzero(blocked)):
+        x0, y0 = c - 1, r - 1
+        ix, iy = _inside_interval(ax, dx, x0, x0 + 1), _inside_interval(ay, dy, y0, y0 + 1)
+        if ix is None or iy is None:
+            continue
+        t0, t1 = max(ix[0], iy[0], 0), min(ix[1], iy[1], 1)
+        if t1 > t0:
+            x, y = at((t0 + t1) / 2)
+            if x0 < x < x0 + 1 and y0 < y < y0 + 1:
+                return False
+            # Along an edge of this square: is the square on the other side blocked too?
+            if x in (x0, x0 + 1) and dx == 0 and blocked[r, c + (1 if x == x0 + 1 else -1)]:
+                return False
+            if y in (y0, y0 + 1) and dy == 0 and blocked[r + (1 if y == y0 + 1 else -1), c]:
+                return False
+    for j in range(height + 1):
+        for i in range(width + 1):
+            ul, ur = blocked[j, i], blocked[j, i + 1]
+            dl, dr = blocked[j + 1, i], blocked[j + 1, i + 1]
+            if not ((ul and dr) or (ur and dl)):
+                continue
+            cross = (i - ax) * dy - (j - ay) * dx
+            if cross == 0 and min(ax, bx) <= i <= max(ax, bx) and min(ay, by) <= j <= max(ay, by):
+                return False
+    return True
+
+
+def test_integer_sight_equals_the_rational_reference(taichi_cpu):
+    from kernels import corners
+
+    rng = np.random.default_rng(12)
+    checked = blocked = 0
+    for trial in range(6):
+        free = random_grid(rng, (7, 8), 0.3)
+        graph = CornerGraph(free)
+        rows, cols = np.nonzero(free)
+        centres = np.stack([cols + 0.5, rows + 0.5], axis=1)
+        lattice = graph.to_px(graph.corners)
+        # Grid-line points that are not corners too: along walls, through pinch points.
+        # (A path never starts at a pinch point: those are left out.)
+        extra = np.stack([rng.integers(0, 9, 30), rng.integers(0, 8, 30)], axis=1)
+        around = np.pad(np.pad(~free, 1, constant_values=True), 1, constant_values=True)
+        i, j = extra[:, 0] + 1, extra[:, 1] + 1
+        pinch = (around[j, i] & around[j + 1, i + 1]) | (around[j, i + 1] & around[j + 1, i])
+        extra = extra[~pinch].astype(float)
+        points = np.concatenate([centres, lattice, extra])
+        pick = rng.integers(0, len(points), (120, 2))
+        a, b = points[pick[:, 0]], points[pick[:, 1]]
+        got = corners.sight(graph.grid, graph.clearance, graph.doubled(a), graph.doubled(b))
+        for k in range(len(a)):
+            assert got[k] == reference_free(free, a[k], b[k]), (free.astype(int), a[k], b[k])
+        checked += len(a)
+        blocked += int((~got).sum())
+    assert checked == 720 and 100 < blocked < 620   # both answers well represented
+
+
+ROWS = json.loads((MOVINGAI / "exact_optima.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def movingai_maps():
+    return {name: parse_map(MOVINGAI / name) for name in {row["map"] for row in ROWS}}
+
+
+def _check_row(movingai_maps, row):
+    result = plan(movingai_maps[row["map"]], tuple(row["start"]), tuple(row["goal"]), EXACT)
+    assert result.status is PlanStatus.FOUND and result.feasible
+    assert validate_path(movingai_maps[row["map"]], result.path)
+    assert result.length == pytest.approx(row["exact"], rel=1e-6, abs=2e-6)
+    return result
+
+
+@pytest.mark.parametrize("row", [r for r in ROWS if r["map"] in ("den312d.map", "Berlin_0_256.map",
+                                                                 "32room_000.map")],
+                         ids=lambda r: f'{r["map"]}:{r["scen_index"]}')
+def test_exact_optima_small_maps(taichi_cpu, movingai_maps, row):
+    _check_row(movingai_maps, row)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("row", [r for r in ROWS if r["map"] not in ("den312d.map", "Berlin_0_256.map",
+                                                                     "32room_000.map")],
+                         ids=lambda r: f'{r["map"]}:{r["scen_index"]}')
+def test_exact_optima_512_maps(taichi_cpu, movingai_maps, row):
+    result = _check_row(movingai_maps, row)
+    # The path bends at about as many corners as the reference's (collinear touches are split).
+    assert len(result.path) >= row["vertices"]
+
+
+def test_equals_the_rectangle_oracle(taichi_cpu):
+    rng = np.random.default_rng(5)
+    for trial in range(8):
+        free = np.ones((60, 80), dtype=bool)
+        for _ in range(7):
+            x, y = rng.integers(2, 70), rng.integers(2, 50)
+            w, h = rng.integers(2, 12), rng.integers(2, 12)
+            free[y:y + h, x:x + w] = False
+        from mnhs_taichi.oracles.rectangles import NotRectangles
+        try:
+            result = plan(free, (0, 0), (79, 59), EXACT)
+            expected = any_angle_optimum(free, result.path[0], result.path[-1])
+        except NotRectangles:   # two rectangles overlap or touch: not this oracle's kind of map
+            continue
+        assert result.length == pytest.approx(expected, rel=1e-8)
+
+
+def test_a_diagonal_pinch_is_closed(taichi_cpu):
+    # A wall of cells touching only at their corners, from the map's top-left corner to cell (7, 7):
+    # the straight line between the other two corners passes its pinch points, the path must go
+    # around the wall's end at lattice point (8, 8).
+    free = np.ones((10, 10), dtype=bool)
+    for i in range(8):
+        free[i, i] = False
+    result = plan(free, (0, 9), (9, 0), EXACT)
+    assert result.feasible
+    assert result.length == pytest.approx(2 * math.hypot(7.5, 1.5), abs=1e-6)
+    assert path_length(result.path) == result.length
+
+
+def test_robot_radius_is_kept_exactly(taichi_cpu):
+    free = block_image() >= 128
+    bare = plan(free, (20, 20), (220, 180), EXACT)
+    wide = plan(free, (20, 20), (220, 180), PlannerConfig(planner="exact", radius=6.0))
+    assert wide.feasible and keeps_clearance(free, wide.path, 6.0)
+    assert wide.length > bare.length
+
+
+def test_unreachable_goal_is_answered_without_a_search():
+    free = np.ones((30, 30), dtype=bool)
+    free[:, 14:16] = False
+    result = plan(free, (0, 0), (29, 29), EXACT)
+    assert result.status is PlanStatus.NO_PATH and "not connected" in result.notes[0]
+
+
+def test_the_app_runs_the_exact_planner(tmp_path):
+    image = tmp_path / "block.png"
+    import cv2
+
+    cv2.imwrite(str(image), block_image())
+    out = tmp_path / "exact.rrd"
+    run = run_app("--map", image, "--planner", "exact", "--out", out)
+    assert run.returncode == 0, run.stderr
+    assert "found" in run.stdout and "corners expanded" in run.stdout
+    recording = read_recording(out)
+    assert recording["/map/final/path"]["static"] and "sim_time" in recording["/map/robot"]["timelines"]
+    assert "/map/population" not in recording   # no generations, so no plots in the view either
+    assert {kind for kind, _ in blueprint_views(out)} == {"2D", "TextDocument"}
+
+
+def test_an_interrupt_stops_the_search(taichi_cpu):
+    free = np.ones((80, 80), dtype=bool)
+    free[10:70:4, 5:75] = False   # a stack of walls: enough corners for more than one poll
+    polls = []
+
+    def stop():
+        polls.append(1)
+        return True
+
+    from mnhs_taichi.planning import make_planner
+
+    result = make_planner(free, (0, 0), (79, 79), EXACT).run(should_stop=stop)
+    assert result.status is PlanStatus.INTERRUPTED and not result.feasible and polls
