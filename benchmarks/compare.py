@@ -8,9 +8,9 @@ of ``--runs`` runs after a warm-up; Theta*, pure Python, runs once), and whether
 collision-free under this project's float64 check. Writes the markdown table to
 ``benchmarks/results/compare.md`` as well as printing it.
 
-Best known length: the exact any-angle optimum (visibility graph over the obstacle corners) on the
-rectangle maps; elsewhere the shortest collision-free path any planner found. The Moving AI rows also
-show the published 8-connected optimum.
+Best known length: the exact any-angle optimum on every problem, from this project's exact planner
+(``planner="exact"``; on rectangle maps it is checked against the rectangle oracle too). The Moving
+AI rows also show the published 8-connected optimum.
 
 Peers, each through its documented API:
 - grid MNHS (this project, alpha 1 and 2), 8-connected, no corner cutting;
@@ -193,6 +193,7 @@ def main() -> None:
         return
 
     import mnhs_taichi
+    from mnhs_taichi import PlannerConfig, plan
     from mnhs_taichi.geometry import path_length, validate_path
     from mnhs_taichi.oracles.rectangles import NotRectangles, any_angle_optimum
     from mnhs_taichi.visibility import TaichiSight
@@ -240,13 +241,16 @@ def main() -> None:
                 print(f"note: {name} skipped ({error})", file=sys.stderr)
                 continue
             rows.append((name, float(np.median(lengths)), float(np.median(times)), valid))
+        # Every row against the exact optimum (this project's exact planner), cross-checked with the
+        # rectangle oracle where the map is one of separate rectangles.
+        best = plan(case.map, case.start, case.goal, PlannerConfig(planner="exact")).length
+        best_note = f"{best:.2f} (exact)"
         try:
-            best = any_angle_optimum(case.map.free, np.add(case.start, 0.5), np.add(case.goal, 0.5))
-            best_note = f"{best:.2f} (exact)"
+            oracle = any_angle_optimum(case.map.free, np.add(case.start, 0.5), np.add(case.goal, 0.5))
+            if abs(oracle - best) > 1e-6 * best:
+                raise SystemExit(f"compare.py: the exact planner ({best}) disagrees with the oracle ({oracle})")
         except NotRectangles:
-            finite = [r[1] for r in rows if r[3] and math.isfinite(r[1])]
-            best = min(finite) if finite else math.nan
-            best_note = f"{best:.2f}"
+            pass
         for name, length, seconds, valid in rows:
             ratio = length / best if math.isfinite(length) and best == best else math.nan
             octile = f"{case.octile:.2f}" if case.octile == case.octile else "-"

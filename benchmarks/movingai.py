@@ -1,0 +1,117 @@
+"""The default planner on the Moving AI problems of ``exact_optima.json``, against their exact optimum.
+
+    python benchmarks/movingai.py [--maps 8room_000 ...] [--every K] [--seed 0]
+
+For every row (or every K-th): the exact optimum (from the independent reference file), then
+
+- the default planner (the fusion: seeded EA + MNHS + refinement): length / exact, the EA's own best
+  path / exact (before refinement), its time per stage, and whether the seed-path fallback was used;
+- the exact planner of this project (``planner="exact"``): its time and whether it matches the
+  reference to 1e-6;
+- 8-connected grid MNHS with alpha = 1 (A*): its time.
+
+Warm: Taichi's kernels are compiled on a first problem before anything is timed. Prints a markdown
+table and a summary, and writes both to ``benchmarks/results/movingai.md``.
+"""
+
+import argparse
+import json
+import math
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from mnhs_taichi import PlannerConfig, plan
+from mnhs_taichi.maps import load_map
+
+ROOT = Path(__file__).resolve().parents[1]
+
+MOVINGAI = ROOT.parent / "shared" / "benchmarks" / "movingai"
+RESULTS = ROOT / "benchmarks" / "results" / "movingai.md"
+FALLBACK = "seed path, refined"
+
+
+def timed(grid_map, row, config: PlannerConfig, seed: int):
+    t0 = time.perf_counter()
+    result = plan(grid_map, tuple(row["start"]), tuple(row["goal"]), config, seed=seed)
+    return result, time.perf_counter() - t0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--maps", nargs="*", help="map names (default: all of exact_optima.json)")
+    parser.add_argument("--every", type=int, default=1, help="every K-th row only (default 1: all)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--optima", type=Path, default=MOVINGAI / "exact_optima.json")
+    args = parser.parse_args(argv)
+    if not args.optima.exists():
+        print(f"movingai.py: error: {args.optima} not found", file=sys.stderr)
+        return 2
+    rows = json.loads(args.optima.read_text())
+    if args.maps:
+        wanted = {name.removesuffix(".map") for name in args.maps}
+        rows = [row for row in rows if row["map"].removesuffix(".map") in wanted]
+    rows = rows[::max(1, args.every)]
+    maps = {name: load_map(args.optima.parent / name) for name in sorted({row["map"] for row in rows})}
+
+    import mnhs_taichi
+
+    arch = mnhs_taichi.init("cpu")
+    warm = rows[0]
+    for planner in ("ea", "exact"):
+        timed(maps[warm["map"]], warm, PlannerConfig(planner=planner, generations=2), args.seed)
+
+    lines = [("| map | scen | exact px | default / exact | EA / exact | fallback | default s | stages s "
+             "(seed, generations, refine) | exact planner s | exact ok | grid A* s |"),
+             "|---|---:|---:|---:|---:|---|---:|---|---:|---|---:|"]
+    ratios, ea_ratios, fallbacks, times, exact_times, grid_times, mismatches = [], [], 0, [], [], [], 0
+    for k, row in enumerate(rows):
+        grid_map, exact = maps[row["map"]], row["exact"]
+        fused, t_fused = timed(grid_map, row, PlannerConfig(), args.seed)
+        ours, t_exact = timed(grid_map, row, PlannerConfig(planner="exact"), args.seed)
+        _grid, t_grid = timed(grid_map, row, PlannerConfig(planner="mnhs", alpha=1), args.seed)
+        ratio = fused.length / exact
+        ea_ratio = fused.ea_length / exact
+        fell_back = any(FALLBACK in note for note in fused.notes)
+        matches = abs(ours.length - exact) <= 1e-6 * exact + 2e-6
+        ratios.append(ratio)
+        times.append(t_fused)
+        exact_times.append(t_exact)
+        grid_times.append(t_grid)
+        fallbacks += fell_back
+        mismatches += not matches
+        if math.isfinite(ea_ratio):
+            ea_ratios.append(ea_ratio)
+        t = fused.timings
+        generations = t.get("kernel", 0.0) + t.get("mnhs", 0.0) + t.get("ea", 0.0)
+        stages = f"{t.get('seed', 0.0):.2f}, {generations:.2f}, {t.get('refine', 0.0):.2f}"
+        line = (f"| {row['map'].removesuffix('.map')} | {row['scen_index']} | {exact:.3f} | {ratio:.6f} | "
+                f"{ea_ratio:.4f} | {'yes' if fell_back else 'no'} | {t_fused:.2f} | {stages} | {t_exact:.3f} | "
+                f"{'yes' if matches else 'NO'} | {t_grid:.3f} |")
+        lines.append(line)
+        print(f"[{k + 1}/{len(rows)}] {line}", file=sys.stderr, flush=True)
+
+    def spread(values, fmt):
+        return f"median {fmt(statistics.median(values))}, max {fmt(max(values))}" if values else "none"
+
+    summary = [
+        f"{len(rows)} problems, seed {args.seed}, Taichi on {arch}, one process on this machine.",
+        (f"- default / exact: {spread(ratios, lambda v: f'{v:.6f}')}; "
+        f"{sum(r <= 1.001 for r in ratios)} of {len(rows)} within 1.001, {sum(r <= 1.0001 for r in ratios)} within 1.0001"),
+        f"- EA alone / exact: {spread(ea_ratios, lambda v: f'{v:.4f}')} ({len(rows) - len(ea_ratios)} rows without an EA path)",
+        f"- seed-path fallback used on {fallbacks} of {len(rows)}",
+        f"- default planner time: {spread(times, lambda v: f'{v:.2f} s')}; {sum(t <= 1.0 for t in times)} of {len(rows)} within 1 s",
+        (f"- exact planner: {len(rows) - mismatches} of {len(rows)} equal to the reference to 1e-6; "
+        f"time {spread(exact_times, lambda v: f'{v:.3f} s')}"),
+        f"- grid A* (MNHS alpha 1, 8-connected): {spread(grid_times, lambda v: f'{v:.3f} s')}",
+    ]
+    text = "\n".join(summary) + "\n\n" + "\n".join(lines) + "\n"
+    print(text)
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    RESULTS.write_text(f"`python benchmarks/movingai.py {' '.join(argv or sys.argv[1:])}`\n\n" + text)
+    return 0 if mismatches == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
