@@ -138,9 +138,9 @@ def _kernel_expand(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.ty
                    gx: ti.i64, gy: ti.i64, bound: ti.f64):
     # nodes[c] = (x, y, sx, sy): doubled position and the direction to its obstacle cell ((0, 0) for
     # the start and goal), grouped by tile; tiles[t] = (x0, y0, x1, y1, first, split, mixed, end):
-    # the bounding box of the tile's nodes and their index ranges (see below); state[c] = (h, g); batch[k] = (node, ax, ay):
-    # the nodes to expand and their arrival directions. Hit m is (k, c) = hits[m + 1] at distance
-    # steps[m]; hits[0, 0] counts them.
+    # the bounding box of the tile's nodes and their index ranges (see below); state[c] = (h, g);
+    # batch[k] = (node, ax, ay): the nodes to expand and their arrival directions. Hit m is (k, c) =
+    # hits[m + 1] at distance steps[m]; hits[0, 0] counts them, kept or not.
     n_tiles = tiles.shape[0]
     hits[0, 0] = 0
     for kt in range(batch.shape[0] * n_tiles):
@@ -193,9 +193,10 @@ def _kernel_expand(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.ty
                         if _probes_free(grid, vx, vy, nodes[c, 0], nodes[c, 1]) == 1:  # noqa: SIM102
                             if _func_sight(grid, clearance, vx, vy, nodes[c, 0], nodes[c, 1]) == 1:
                                 m = ti.atomic_add(hits[0, 0], 1)
-                                hits[m + 1, 0] = k
-                                hits[m + 1, 1] = c
-                                steps[m] = length
+                                if m < steps.shape[0]:   # beyond: counted, not kept (the caller retries)
+                                    hits[m + 1, 0] = k
+                                    hits[m + 1, 1] = c
+                                    steps[m] = length
 
 
 def _require_runtime() -> None:
@@ -239,10 +240,13 @@ def expand(grid, clearance, nodes, tiles, state, batch, hits, steps, goal, bound
     ``c`` it sees that are tangent at c, taut at the node for its arrival and improve ``g``
     (``state[:, 1]``) under ``bound``, with the heuristic ``state[:, 0]`` toward the doubled point
     ``goal``. ``nodes`` grouped by :func:`tiles`; ``hits`` (K N + 1, 2) int64 and ``steps`` (K N)
-    scratch. Returns ``(k, c, length)`` arrays sorted by k, then c."""
+    scratch (at least N + 1 and N long). Returns ``(k, c, length)`` arrays sorted by k, then c, or
+    None when there were more hits than ``steps`` holds."""
     _kernel_expand(grid, clearance, nodes, tiles, state, np.ascontiguousarray(batch, dtype=np.int64), hits, steps,
                    int(goal[0]), int(goal[1]), float(bound))
     count = int(hits[0, 0])
+    if count > len(steps):
+        return None
     found, lengths = hits[1:count + 1], steps[:count]
     order = np.lexsort((found[:, 1], found[:, 0]))
     return found[order, 0], found[order, 1], lengths[order]

@@ -49,6 +49,7 @@ _POLL = 64             # expansions between two polls of the interrupt callback
 GREEDY_WEIGHT = 2.0    # the first run's heuristic weight: a bound fast, not the optimum
 BATCH = 16             # nodes expanded per kernel launch
 GREEDY_LIMIT = 3000    # expansions the greedy run may take
+HIT_CAPACITY = 1 << 20  # edges one launch may return (a batch with more is split)
 
 
 class CornerGraph:
@@ -115,8 +116,11 @@ class _Search:
         n = len(points)
         self.state = np.zeros((n, 2))   # h, g
         self.state[:, 0] = 0.5 * np.hypot(*(self.points - self.points[self.goal]).T.astype(np.float64))
-        self.hits = np.zeros((batch * n + 1, 2), dtype=np.int64)
-        self.steps = np.zeros(batch * n)
+        # Room for the hits of a whole batch; a batch that finds more is expanded again node by node
+        # (one node sees at most n).
+        capacity = max(n, min(batch * n, HIT_CAPACITY))
+        self.hits = np.zeros((capacity + 1, 2), dtype=np.int64)
+        self.steps = np.zeros(capacity)
         self.expanded = 0
 
     def run(self, weight: float = 1.0, bound: float = math.inf, limit: int | None = None):
@@ -159,9 +163,15 @@ class _Search:
             self.expanded += len(batch)
             rows = np.asarray(batch, dtype=np.int64)
             arrival = np.where((parent[rows] >= 0)[:, None], points[rows] - points[np.maximum(parent[rows], 0)], 0)
-            k, seen, lengths = kernel.expand(graph.grid, graph.clearance, self.nodes, self.tiles, state,
-                                             np.column_stack([rows, arrival]), self.hits, self.steps, target,
-                                             min(bound, g[goal]))
+            jobs = np.column_stack([rows, arrival])
+            found = kernel.expand(graph.grid, graph.clearance, self.nodes, self.tiles, state, jobs, self.hits,
+                                  self.steps, target, min(bound, g[goal]))
+            if found is None:   # too many hits for one launch: one node at a time, same order
+                parts = [kernel.expand(graph.grid, graph.clearance, self.nodes, self.tiles, state, jobs[j:j + 1],
+                                       self.hits, self.steps, target, min(bound, g[goal])) for j in range(len(jobs))]
+                found = tuple(np.concatenate([part[i] + (j if i == 0 else 0) for j, part in enumerate(parts)])
+                              for i in range(3))
+            k, seen, lengths = found
             for node, c, length in zip(rows[k].tolist(), seen.tolist(), lengths.tolist()):
                 g_new = g[node] + length
                 if g_new < g[c]:

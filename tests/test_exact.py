@@ -203,3 +203,25 @@ def test_an_interrupt_stops_the_search(taichi_cpu):
 
     result = make_planner(free, (0, 0), (79, 79), EXACT).run(should_stop=stop)
     assert result.status is PlanStatus.INTERRUPTED and not result.feasible and polls
+
+
+def test_a_batch_with_more_edges_than_room_is_split(taichi_cpu, monkeypatch):
+    from kernels import corners
+    from mnhs_taichi import exact
+
+    free = np.ones((60, 80), dtype=bool)
+    free[5:55:9, 6:76:9] = False   # 48 single cells, 192 corners that mostly see each other
+    expected = plan(free, (0, 0), (79, 59), EXACT).length
+    overflows = []
+    expand = corners.expand
+
+    def counting(*args):
+        found = expand(*args)
+        overflows.append(found is None)
+        return found
+
+    monkeypatch.setattr(exact, "HIT_CAPACITY", 1)   # room for one node's edges only
+    monkeypatch.setattr(corners, "expand", counting)
+    result = plan(free, (0, 0), (79, 59), EXACT)
+    assert any(overflows)
+    assert result.length == expected == pytest.approx(any_angle_optimum(free, result.path[0], result.path[-1]))
