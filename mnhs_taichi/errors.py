@@ -14,3 +14,7 @@ class MapError(ValueError):
 
 class EndpointError(ValueError):
     """A start or goal that is off the map or not in free space."""
+
+
+class ScenarioError(ValueError):
+    """A dynamic scenario file that cannot be run; the message names the file and the field."""
