@@ -24,6 +24,7 @@ from mnhs_taichi.geometry import keeps_clearance, path_length, validate_path
 from mnhs_taichi.grid import as_grid_map, cell_centre, connected, inflate, problem_grid
 from mnhs_taichi.mnhs import SearchInterrupted
 
+NOT_CONNECTED = "start and goal are not connected"
 STAGES = ("prepare", "seed", "kernel", "mnhs", "ea", "refine", "validate")
 
 
@@ -165,8 +166,13 @@ class Planner:
         self._forget()
 
     def _forget(self) -> None:
-        if not self._started:   # the set-up has yet to answer from connectivity: on this grid and start
-            self.reachable = connected(self.free, self.start, self.goal)
+        was = self.reachable
+        self.reachable = connected(self.free, self.start, self.goal)
+        if self._started and not was and self.reachable and self.status is PlanStatus.NO_PATH:
+            # The grid or the start changed and the goal can be reached again: the run goes on.
+            self.status = None
+            self.sight = self._make_sight(self.free)
+            self.notes = [note for note in self.notes if note != NOT_CONNECTED]
         self._pool.clear()
         self._scorer.forget()
         self._fallback, self._fallback_stale = None, True
@@ -232,7 +238,7 @@ class Planner:
         self.timings["prepare"] += time.perf_counter() - t0
         if not self.reachable:
             self.status = PlanStatus.NO_PATH
-            self.notes.append("start and goal are not connected")
+            self.notes.append(NOT_CONNECTED)
         elif config.seed_fraction > 0 and self._seed_path() is not None:
             self.beta, note = seeding.grown_beta(config, len(self._fallback) - 2)
             self.notes.extend([note] if note else [])

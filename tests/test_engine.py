@@ -264,3 +264,22 @@ def test_update_map_before_the_first_step_is_what_connectivity_answers_for():
     again = Planner(np.ones((60, 80), dtype=bool), config=PlannerConfig(generations=8))
     again.update_map(walled)
     assert again.run().notes == ["start and goal are not connected"]
+
+
+def test_a_run_that_found_no_connection_goes_on_when_the_grid_opens():
+    # A door shut at the start: the run answers "not connected"; opened, the same planner goes on.
+    walled = np.ones((60, 80), dtype=bool)
+    walled[:, 40:44] = False
+    planner = Planner(walled, config=PlannerConfig(population=20, generations=6))
+    first = planner.run()
+    assert first.status is PlanStatus.NO_PATH and first.notes == ["start and goal are not connected"]
+    opened = walled.copy()
+    opened[20:30, 40:44] = True
+    planner.update_map(opened)
+    planner.extend(6)
+    result = planner.run()
+    assert result.status is PlanStatus.FOUND and validate_path(opened, result.path)
+    assert "start and goal are not connected" not in result.notes
+    planner.update_map(walled)   # shut again: no path, and no stale one either
+    planner.extend(2)
+    assert not planner.run().feasible
