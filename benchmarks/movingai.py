@@ -11,7 +11,8 @@ For every row (or every K-th): the exact optimum (from the independent reference
 - 8-connected grid MNHS with alpha = 1 (A*): its time.
 
 Warm: Taichi's kernels are compiled on a first problem before anything is timed. Prints a markdown
-table and a summary, and writes both to ``benchmarks/results/movingai.md``.
+table and a summary, and (unless ``--maps`` picks some maps) writes both to
+``benchmarks/results/movingai.md``.
 """
 
 import argparse
@@ -95,21 +96,23 @@ def main(argv=None) -> int:
     def spread(values, fmt):
         return f"median {fmt(statistics.median(values))}, max {fmt(max(values))}" if values else "none"
 
+    n = len(rows)
+    within = f"{sum(r <= 1.001 for r in ratios)} of {n} within 1.001, {sum(r <= 1.0001 for r in ratios)} within 1.0001"
     summary = [
-        f"{len(rows)} problems, seed {args.seed}, Taichi on {arch}, one process on this machine.",
-        (f"- default / exact: {spread(ratios, lambda v: f'{v:.6f}')}; "
-        f"{sum(r <= 1.001 for r in ratios)} of {len(rows)} within 1.001, {sum(r <= 1.0001 for r in ratios)} within 1.0001"),
-        f"- EA alone / exact: {spread(ea_ratios, lambda v: f'{v:.4f}')} ({len(rows) - len(ea_ratios)} rows without an EA path)",
-        f"- seed-path fallback used on {fallbacks} of {len(rows)}",
-        f"- default planner time: {spread(times, lambda v: f'{v:.2f} s')}; {sum(t <= 1.0 for t in times)} of {len(rows)} within 1 s",
-        (f"- exact planner: {len(rows) - mismatches} of {len(rows)} equal to the reference to 1e-6; "
-        f"time {spread(exact_times, lambda v: f'{v:.3f} s')}"),
+        f"{n} problems, seed {args.seed}, Taichi on {arch}, one process on this machine.",
+        f"- default / exact: {spread(ratios, lambda v: f'{v:.6f}')}; {within}",
+        f"- EA alone / exact: {spread(ea_ratios, lambda v: f'{v:.4f}')} ({n - len(ea_ratios)} rows without an EA path)",
+        f"- seed-path fallback used on {fallbacks} of {n}",
+        f"- default planner time: {spread(times, lambda v: f'{v:.2f} s')}; {sum(t <= 1.0 for t in times)} of {n} within 1 s",
+        (f"- exact planner: {n - mismatches} of {n} equal to the reference to 1e-6; "
+         f"time {spread(exact_times, lambda v: f'{v:.3f} s')}"),
         f"- grid A* (MNHS alpha 1, 8-connected): {spread(grid_times, lambda v: f'{v:.3f} s')}",
     ]
     text = "\n".join(summary) + "\n\n" + "\n".join(lines) + "\n"
     print(text)
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(f"`python benchmarks/movingai.py {' '.join(argv or sys.argv[1:])}`\n\n" + text)
+    if not args.maps:   # a run on some maps only does not replace the table of all of them
+        RESULTS.parent.mkdir(parents=True, exist_ok=True)
+        RESULTS.write_text(f"`python benchmarks/movingai.py {' '.join(argv or sys.argv[1:])}`\n\n" + text)
     return 0 if mismatches == 0 else 1
 
 

@@ -68,8 +68,9 @@ def _func_sight(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.types
                 j = va // 2
                 if _blocked(grid, x_major, j - 1, strip) == 1 and _blocked(grid, x_major, j, strip) == 1:
                     ok = 0
-                if lattice and ((_blocked(grid, x_major, j - 1, strip - 1) == 1 and _blocked(grid, x_major, j, strip) == 1)
-                                or (_blocked(grid, x_major, j - 1, strip) == 1 and _blocked(grid, x_major, j, strip - 1) == 1)):
+                falling = _blocked(grid, x_major, j - 1, strip - 1) + _blocked(grid, x_major, j, strip)
+                rising = _blocked(grid, x_major, j - 1, strip) + _blocked(grid, x_major, j, strip - 1)
+                if lattice and (falling == 2 or rising == 2):   # a diagonal pair blocked: a pinch point
                     ok = 0
                 room = ti.max(_room(clearance, x_major, j - 1, strip), _room(clearance, x_major, j, strip))
             elif _blocked(grid, x_major, va // 2, strip) == 1:

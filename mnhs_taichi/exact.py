@@ -222,7 +222,8 @@ class ExactPlanner:
     """The exact any-angle optimum from cell ``start`` to ``goal`` on ``m`` (obstacles grown by
     ``config.radius``); ``run`` searches once. Construction checks the problem."""
 
-    def __init__(self, m, start=None, goal=None, config: PlannerConfig = PlannerConfig(), seed=0, observer=None):  # noqa: B008
+    def __init__(self, m, start=None, goal=None, config: PlannerConfig = PlannerConfig(),  # noqa: B008
+                 seed=0, observer=None):
         self.map = as_grid_map(m)
         self.config, self.seed, self.observer = config, seed, observer
         self.free, self.start, self.goal = problem_grid(self.map.free, config.radius, start, goal)

@@ -29,8 +29,8 @@ def plan(m, start=None, goal=None, config: PlannerConfig = PlannerConfig(), seed
     """Plan a path on ``m`` from cell ``start`` to cell ``goal`` ((x, y) ints; None = defaults).
 
     ``planner="ea"``: ``Planner(m, start, goal, config, rng=seed, sight=sight, observer=observer).run()``;
-    ``planner="mnhs"``: grid MNHS alone (``gridplan.py``); ``planner="exact"``: the exact optimum. ``recorder`` is the old name of
-    ``observer``. Raises ``EndpointError`` for a start or goal off the map or not free.
+    ``planner="mnhs"``: grid MNHS alone (``gridplan.py``); ``planner="exact"``: the exact optimum
+    (``exact.py``). ``recorder`` is the old name of ``observer``. Raises ``EndpointError`` for a start or goal off the map or not free.
     """
     observer = observer if observer is not None else recorder
     return make_planner(m, start, goal, config, seed=seed, observer=observer, sight=sight).run(should_stop)

@@ -83,7 +83,9 @@ class Obstacle:
         its velocity may change); between them it moves in a straight line at constant speed."""
         if self.period == 0.0 or t1 <= t0:
             return np.zeros(0)
-        marks = self._along[:-1] if self.mode == "loop" else np.concatenate([self._along, self.period - self._along[1:-1]])
+        marks = self._along[:-1]
+        if self.mode == "pingpong":   # the vertices on the way out, then on the way back
+            marks = np.concatenate([self._along, self.period - self._along[1:-1]])
         s0, s1 = self.speed * (t0 + self.phase), self.speed * (t1 + self.phase)
         first, last = math.floor(s0 / self.period), math.floor(s1 / self.period)
         arcs = (np.arange(first, last + 1)[:, None] * self.period + marks[None, :]).ravel()

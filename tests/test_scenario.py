@@ -211,7 +211,8 @@ def test_the_exact_check_agrees_with_dense_sampling():
         shape = ["disc", "box"][rng.integers(2)]
         path = rng.uniform(0, 20, (int(rng.integers(1, 4)), 2))
         extra = {"radius": float(rng.uniform(0.5, 3))} if shape == "disc" else {"size": tuple(rng.uniform(0.5, 4, 2))}
-        ob = Obstacle(shape=shape, path=path, speed=float(rng.uniform(0, 30)), mode=["pingpong", "loop"][rng.integers(2)],
+        mode = ["pingpong", "loop"][rng.integers(2)]
+        ob = Obstacle(shape=shape, path=path, speed=float(rng.uniform(0, 30)), mode=mode,
                       phase=float(rng.uniform(0, 3)), **extra)
         a, b = rng.uniform(0, 20, 2), rng.uniform(0, 20, 2)
         radius = float(rng.uniform(0, 2))
