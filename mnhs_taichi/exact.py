@@ -191,8 +191,11 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
     optimal run, whose expansions then look only at corners that could still beat it. Where the
     greedy run is no quicker (a maze: every corridor must be tried either way), it gives up after
     ``GREEDY_LIMIT`` expansions and the optimal run goes unbounded."""
+    graph = graph if graph is not None else CornerGraph(free)
+    if np.array_equal(graph.doubled(source), graph.doubled(target)):
+        return graph.doubled([source]), 0.0, 0   # already there
     ensure_started()
-    search = _Search(graph if graph is not None else CornerGraph(free), source, target, should_stop)
+    search = _Search(graph, source, target, should_stop)
     path, cost = search.run(weight=GREEDY_WEIGHT, limit=GREEDY_LIMIT)
     better, best = search.run(bound=cost * (1.0 + 1e-12) + 1e-9 if path else math.inf)
     if better:

@@ -168,6 +168,13 @@ def test_robot_radius_is_kept_exactly(taichi_cpu):
     assert wide.length > bare.length
 
 
+def test_a_goal_on_the_start_is_a_path_of_one_point():
+    free = np.ones((20, 20), dtype=bool)
+    result = plan(free, (3, 3), (3, 3), EXACT)
+    assert result.status is PlanStatus.FOUND and result.length == 0.0
+    assert np.array_equal(result.path, [[3.5, 3.5]])
+
+
 def test_unreachable_goal_is_answered_without_a_search():
     free = np.ones((30, 30), dtype=bool)
     free[:, 14:16] = False
