@@ -206,7 +206,7 @@ def _require_runtime() -> None:
 
 
 def sight(grid: np.ndarray, clearance: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """grid uint8 (padded, 1 = free) and its clearance (``exact.padded_clearance``), a, b int64 (S, 2)
+    """grid uint8 (padded, 1 = free) and its clearance (``CornerGraph.clearance``), a, b int64 (S, 2)
     doubled points -> (S,) bool, True = free."""
     _require_runtime()
     a = np.ascontiguousarray(a, dtype=np.int64).reshape(-1, 2)

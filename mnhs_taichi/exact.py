@@ -25,27 +25,16 @@ and is at most ``2 CORNER_OFFSET`` px per corner longer than the optimum.
 import heapq
 import itertools
 import math
-import time
 
 import numpy as np
 
-from mnhs_taichi.config import PlannerConfig
-from mnhs_taichi.events import PlanResult, PlanStatus, Problem, notify
-from mnhs_taichi.geometry import keeps_clearance, path_length, validate_path
-from mnhs_taichi.grid import as_grid_map, cell_centre, connected, problem_grid
+from mnhs_taichi.grid import cell_centre, clearance
+from mnhs_taichi.gridplan import SearchPlanner
 from mnhs_taichi.mnhs_core import SearchInterrupted
 from mnhs_taichi.runtime import ensure_started
 
-
-def padded_clearance(grid: np.ndarray) -> np.ndarray:
-    """(H, W) float32: each cell centre's distance to the nearest obstacle cell centre (OpenCV)."""
-    import cv2
-
-    return np.ascontiguousarray(cv2.distanceTransform(grid, cv2.DIST_L2, cv2.DIST_MASK_PRECISE), dtype=np.float32)
-
 CORNER_OFFSET = 1e-7   # px; the nearest a segment between lattice points passes a corner it misses is
                        # about 0.25 / map size px (2.5e-4 on 1000 px), far beyond this
-_POLL = 64             # expansions between two polls of the interrupt callback
 GREEDY_WEIGHT = 2.0    # the first run's heuristic weight: a bound fast, not the optimum
 BATCH = 16             # nodes expanded per kernel launch
 GREEDY_LIMIT = 3000    # expansions the greedy run may take
@@ -65,7 +54,7 @@ class CornerGraph:
     def __init__(self, free: np.ndarray):
         blocked = np.pad(~np.asarray(free, dtype=bool), 1, constant_values=True)
         self.grid = np.ascontiguousarray(~blocked, dtype=np.uint8)
-        self.clearance = padded_clearance(self.grid)
+        self.clearance = np.pad(clearance(free), 1)   # the padding is obstacle: 0
         # Lattice point (i, j) of the padded grid has cells (j-1, i-1), (j-1, i), (j, i-1), (j, i).
         around = np.pad(blocked, 1, constant_values=True).astype(np.int64)
         up_left, up_right = around[:-1, :-1], around[:-1, 1:]
@@ -221,49 +210,14 @@ def clear_of_corners(graph: CornerGraph, vertices: np.ndarray, offset: float = C
     return graph.to_px(points) - offset * away
 
 
-class ExactPlanner:
+class ExactPlanner(SearchPlanner):
     """The exact any-angle optimum from cell ``start`` to ``goal`` on ``m`` (obstacles grown by
     ``config.radius``); ``run`` searches once. Construction checks the problem."""
 
-    def __init__(self, m, start=None, goal=None, config: PlannerConfig = PlannerConfig(),  # noqa: B008
-                 seed=0, observer=None):
-        self.map = as_grid_map(m)
-        self.config, self.seed, self.observer = config, seed, observer
-        self.free, self.start, self.goal = problem_grid(self.map.free, config.radius, start, goal)
-        self.reachable = connected(self.free, self.start, self.goal)
+    STAGE = "search"
 
-    def run(self, should_stop=None) -> PlanResult:
-        """Search once; ``should_stop`` is polled during the search (status INTERRUPTED)."""
-        config, observer, free = self.config, self.observer, self.free
-        source, target = cell_centre(self.start), cell_centre(self.goal)
-        t_begin = time.perf_counter()
-        notify(observer, "on_start", Problem(free, self.map.free, self.start, self.goal, source, target, config,
-                                             self.seed, 0, self.map.name, self.map.unknown, self.map.resolution,
-                                             self.map.origin))
-        status, notes, path, expanded = PlanStatus.NO_PATH, [], np.zeros((0, 2)), 0
-        if not self.reachable:
-            notes.append("start and goal are not connected")
-        else:
-            notify(observer, "on_stage", "search", True)
-            graph = CornerGraph(free)
-            try:
-                vertices, _, expanded = shortest_path(free, source, target, should_stop, graph)
-                path = clear_of_corners(graph, vertices)
-            except SearchInterrupted:
-                status = PlanStatus.INTERRUPTED
-            notify(observer, "on_stage", "search", False)
-        timings = {"search": time.perf_counter() - t_begin}
-        t0 = time.perf_counter()
-        valid = len(path) > 0 and validate_path(free, path) and keeps_clearance(self.map.free, path, config.radius)
-        timings["validate"] = time.perf_counter() - t0
-        if valid:
-            status = PlanStatus.FOUND
-        elif len(path):
-            notes.append("the exact path failed the float64 check (a bug: please report it)")
-        timings["total"] = time.perf_counter() - t_begin
-        result = PlanResult(
-            path=path if valid else np.zeros((0, 2)), length=path_length(path) if valid else math.inf,
-            feasible=valid, status=status, history=[], start=self.start, goal=self.goal, beta=0,
-            timings=timings, seed=self.seed, config=config, expanded=expanded, notes=notes)
-        notify(observer, "on_finish", result)
-        return result
+    def _search(self, should_stop):
+        graph = CornerGraph(self.free)
+        vertices, _, expanded = shortest_path(self.free, cell_centre(self.start), cell_centre(self.goal),
+                                              should_stop, graph)
+        return clear_of_corners(graph, vertices), expanded, None

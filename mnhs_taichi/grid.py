@@ -148,6 +148,9 @@ def as_grid_map(m) -> GridMap:
     return GridMap(free=array, name="array")
 
 
+NOT_CONNECTED = "start and goal are not connected"   # the note every planner gives
+
+
 def connected(free: np.ndarray, a, b) -> bool:
     """Can a point robot get from cell ``a`` to cell ``b`` (x, y) on ``free`` at all?
 

@@ -13,59 +13,77 @@ import numpy as np
 from mnhs_taichi.config import PlannerConfig
 from mnhs_taichi.events import PlanResult, PlanStatus, Problem, SearchFrame, listens, notify
 from mnhs_taichi.geometry import keeps_clearance, path_length, validate_path
-from mnhs_taichi.grid import as_grid_map, cell_centre, connected, problem_grid
+from mnhs_taichi.grid import NOT_CONNECTED, as_grid_map, cell_centre, connected, problem_grid
 from mnhs_taichi.mnhs import SearchInterrupted, mnhs_grid
 
 MAX_SEARCH_FRAMES = 400
 
 
-class GridPlanner:
-    """Grid MNHS from cell ``start`` to ``goal`` on ``m`` with ``config.alpha`` neurons and
-    ``config.stop``; the path runs through cell centres. Construction checks the problem."""
+class SearchPlanner:
+    """A planner that answers in one search (the grid's here, the exact one in ``exact.py``): the
+    problem checked at construction, then :meth:`run`, which tells the observers, searches with
+    :meth:`_search`, validates the path in float64 and reports it."""
 
-    def __init__(self, m, start=None, goal=None, config: PlannerConfig = PlannerConfig(), seed=0, observer=None):
+    def __init__(self, m, start=None, goal=None, config: PlannerConfig = PlannerConfig(),  # noqa: B008
+                 seed=0, observer=None):
         self.map = as_grid_map(m)
         self.config, self.seed, self.observer = config, seed, observer
         self.free, self.start, self.goal = problem_grid(self.map.free, config.radius, start, goal)
+        self.reachable = connected(self.free, self.start, self.goal)
+
+    def _search(self, should_stop) -> tuple[np.ndarray, int, str | None]:
+        """``(path px, expanded, note)`` of one search; raises SearchInterrupted."""
+        raise NotImplementedError
 
     def run(self, should_stop=None) -> PlanResult:
         """Search once; ``should_stop`` is polled during the search (status INTERRUPTED)."""
-        config, observer, free, start, goal = self.config, self.observer, self.free, self.start, self.goal
+        config, observer, free = self.config, self.observer, self.free
         t_begin = time.perf_counter()
-        notify(observer, "on_start", Problem(free, self.map.free, start, goal, cell_centre(start),
-                                             cell_centre(goal), config, self.seed, 0, self.map.name,
+        notify(observer, "on_start", Problem(free, self.map.free, self.start, self.goal, cell_centre(self.start),
+                                             cell_centre(self.goal), config, self.seed, 0, self.map.name,
                                              self.map.unknown, self.map.resolution, self.map.origin))
         status, notes, path, expanded = PlanStatus.NO_PATH, [], np.zeros((0, 2)), 0
-        if not connected(free, start, goal):
-            notes.append("start and goal are not connected")
+        if not self.reachable:
+            notes.append(NOT_CONNECTED)
         else:
             notify(observer, "on_stage", "search", True)
             try:
-                found = mnhs_grid(free, start, goal, alpha=config.alpha, connectivity=8, stop=config.stop,
-                                  record=listens(observer, "on_search_step"), interrupt=should_stop)
+                path, expanded, note = self._search(should_stop)
+                notes.extend([note] if note else [])
             except SearchInterrupted:
-                status, found = PlanStatus.INTERRUPTED, None
+                status = PlanStatus.INTERRUPTED
             notify(observer, "on_stage", "search", False)
-            if found is not None:
-                expanded = found.expanded
-                if found.trace is not None:
-                    for frame in search_frames(found.trace):
-                        notify(observer, "on_search_step", frame)
-                if found.found:
-                    path = cell_centre(found.path)
-        timings = {"mnhs": time.perf_counter() - t_begin}
+        timings = {self.STAGE: time.perf_counter() - t_begin}
         t0 = time.perf_counter()
         valid = len(path) > 0 and validate_path(free, path) and keeps_clearance(self.map.free, path, config.radius)
         timings["validate"] = time.perf_counter() - t0
         if valid:
             status = PlanStatus.FOUND
+        elif len(path):
+            notes.append(f"the {config.planner} path failed the float64 check (a bug: please report it)")
         timings["total"] = time.perf_counter() - t_begin
         result = PlanResult(
             path=path if valid else np.zeros((0, 2)), length=path_length(path) if valid else math.inf,
-            feasible=valid, status=status, history=[], start=start, goal=goal, beta=0, timings=timings,
-            seed=self.seed, config=config, expanded=expanded, notes=notes)
+            feasible=valid, status=status, history=[], start=self.start, goal=self.goal, beta=0,
+            timings=timings, seed=self.seed, config=config, expanded=expanded, notes=notes)
         notify(observer, "on_finish", result)
         return result
+
+
+class GridPlanner(SearchPlanner):
+    """Grid MNHS from cell ``start`` to ``goal`` on ``m`` with ``config.alpha`` neurons and
+    ``config.stop``; the path runs through cell centres. Construction checks the problem."""
+
+    STAGE = "mnhs"
+
+    def _search(self, should_stop):
+        config, observer = self.config, self.observer
+        found = mnhs_grid(self.free, self.start, self.goal, alpha=config.alpha, connectivity=8, stop=config.stop,
+                          record=listens(observer, "on_search_step"), interrupt=should_stop)
+        if found.trace is not None:
+            for frame in search_frames(found.trace):
+                notify(observer, "on_search_step", frame)
+        return (cell_centre(found.path) if found.found else np.zeros((0, 2))), found.expanded, None
 
 
 def plan_grid(m, start=None, goal=None, config: PlannerConfig = PlannerConfig(), seed=0, observer=None,

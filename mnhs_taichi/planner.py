@@ -21,10 +21,9 @@ from mnhs_taichi.events import GenerationRecord, PlanResult, PlanStatus, Problem
 from mnhs_taichi.final import PathPool, final_path
 from mnhs_taichi.fitness import Scorer, edge_weights, graph_points, ranking
 from mnhs_taichi.geometry import keeps_clearance, path_length, validate_path
-from mnhs_taichi.grid import as_grid_map, cell_centre, connected, inflate, problem_grid
+from mnhs_taichi.grid import NOT_CONNECTED, as_grid_map, cell_centre, connected, inflate, problem_grid
 from mnhs_taichi.mnhs import SearchInterrupted
 
-NOT_CONNECTED = "start and goal are not connected"
 STAGES = ("prepare", "seed", "kernel", "mnhs", "ea", "refine", "validate")
 
 
