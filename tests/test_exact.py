@@ -131,20 +131,26 @@ def test_exact_optima_512_maps(taichi_cpu, movingai_maps, row):
 
 
 def test_equals_the_rectangle_oracle(taichi_cpu):
+    from mnhs_taichi.oracles.rectangles import NotRectangles
+
     rng = np.random.default_rng(5)
-    for trial in range(8):
+    compared = 0
+    for _ in range(40):
         free = np.ones((60, 80), dtype=bool)
         for _ in range(7):
             x, y = rng.integers(2, 70), rng.integers(2, 50)
             w, h = rng.integers(2, 12), rng.integers(2, 12)
             free[y:y + h, x:x + w] = False
-        from mnhs_taichi.oracles.rectangles import NotRectangles
         try:
             result = plan(free, (0, 0), (79, 59), EXACT)
             expected = any_angle_optimum(free, result.path[0], result.path[-1])
         except NotRectangles:   # two rectangles overlap or touch: not this oracle's kind of map
             continue
         assert result.length == pytest.approx(expected, rel=1e-8)
+        compared += 1
+        if compared == 8:
+            break
+    assert compared == 8   # the oracle was really consulted, on 8 maps
 
 
 def test_a_diagonal_pinch_is_closed(taichi_cpu):
