@@ -69,16 +69,18 @@ def _vulkan_device(ti) -> str:
     return found.group(1) if found else "unknown device"
 
 
-def init(arch: str = "cpu", *, debug: bool = False) -> str:
+def init(arch: str = "cpu", *, debug: bool = False, threads: int | None = None) -> str:
     """Start Taichi on ``arch`` once; returns the backend it runs on (``x64``, ``cuda``, ``vulkan``,
     or ``vulkan (software: <device>)``).
 
-    Calling again with the same ``arch`` and ``debug`` does nothing; anything else restarts Taichi.
+    ``threads``: the CPU backend's thread count (None: Taichi's default, every core); a study's
+    workers run one each. Calling again with the same arguments does nothing; anything else
+    restarts Taichi.
     A fallback from ``gpu`` to the CPU is a :class:`BackendWarning`.
     """
     if arch not in ARCHES:
         raise ValueError(f"arch must be one of {', '.join(ARCHES)}, got {arch!r}")
-    if _started.get("requested") == (arch, debug):
+    if _started.get("requested") == (arch, debug, threads):
         return _started["running"]
     with _quiet_stdout():
         import taichi as ti
@@ -98,13 +100,14 @@ def init(arch: str = "cpu", *, debug: bool = False) -> str:
         if arch == "gpu" and is_software(device):
             wanted, fallback = ti.cpu, f"the only Vulkan device is a software rasteriser ({device})"
     with _quiet_stdout():
-        ti.init(arch=wanted, offline_cache=True, debug=debug, log_level=ti.ERROR)
+        extra = {} if threads is None else {"cpu_max_num_threads": threads}
+        ti.init(arch=wanted, offline_cache=True, debug=debug, log_level=ti.ERROR, **extra)
     running = ti.lang.impl.current_cfg().arch.name
     if running == "vulkan" and device is not None and is_software(device):
         running = f"vulkan (software: {device})"
     if fallback:
         warnings.warn(f"arch gpu: {fallback}, running on the CPU", BackendWarning, stacklevel=2)
-    _started.update(requested=(arch, debug), running=running)
+    _started.update(requested=(arch, debug, threads), running=running)
     return running
 
 

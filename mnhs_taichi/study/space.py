@@ -1,0 +1,43 @@
+"""What the study searches: alpha, beta, population, generations, crossover and mutation, their
+ranges, the plain alpha x beta grid, and the paper's values (section VI), which every study
+evaluates first so that its results can be compared with them.
+
+Everything else is the planner's default (seeding, beta growth, refinement): the study measures
+the planner a user runs, with the paper's knobs turned.
+"""
+
+from dataclasses import replace
+
+from mnhs_taichi.config import PlannerConfig
+
+PAPER = PlannerConfig()          # the project's defaults are the paper's values for these six
+PARAMS = ("alpha", "beta", "population", "generations", "crossover", "mutation")
+
+# name: (low, high, step or None, log)
+RANGES = {
+    "alpha": (1, 4, 1, False),
+    "beta": (2, 24, 1, False),
+    "population": (25, 200, 25, False),
+    "generations": (20, 150, 10, False),
+    "crossover": (0.5, 0.95, None, False),
+    "mutation": (0.01, 0.2, None, True),
+}
+
+GRID = {"alpha": (1, 2, 3, 4), "beta": (3, 5, 8, 12, 16)}
+
+
+def paper_params() -> dict:
+    return {name: getattr(PAPER, name) for name in PARAMS}
+
+
+def suggest(trial, grid: bool) -> PlannerConfig:
+    """The trial's config: alpha and beta alone when ``grid`` (the grid sampler picks their values
+    from :data:`GRID`; the rest stay at the paper's), else all six from :data:`RANGES`."""
+    values = {}
+    for name in GRID if grid else PARAMS:
+        low, high, step, log = RANGES[name]
+        if isinstance(low, int):
+            values[name] = trial.suggest_int(name, low, high, step=step)
+        else:
+            values[name] = trial.suggest_float(name, low, high, log=log)
+    return replace(PAPER, **values)
