@@ -218,8 +218,9 @@ def test_init_honours_debug_after_a_plain_init_and_leaves_the_environment_alone(
 def test_library_code_never_prints():
     import re
 
+    # The command-line modules (the study's) write their results and errors; nothing else does.
     for path in (PROJECT / "mnhs_taichi").rglob("*.py"):
-        if "demos" not in path.parts:
+        if "demos" not in path.parts and path.name != "cli.py":
             assert not re.search(r"\bprint\(", path.read_text()), path
 
 

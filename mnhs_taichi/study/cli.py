@@ -64,6 +64,19 @@ def _bar(total: int, what: str, quiet: bool):
                 file=sys.stderr, dynamic_ncols=True, disable=quiet or not sys.stderr.isatty())
 
 
+def worker_main(settings, worker: int, claim) -> None:
+    """A worker process: its trials, and on failure one line on stderr and exit status 1."""
+    from mnhs_taichi.study import runner
+
+    try:
+        runner.work(settings, worker, claim)
+    except KeyboardInterrupt:
+        sys.exit(EXIT_INTERRUPTED)
+    except Exception as error:  # noqa: BLE001  (one line to the terminal, not a traceback)
+        print(f"study worker {worker}: {type(error).__name__}: {error}", file=sys.stderr)
+        sys.exit(EXIT_WORKER_FAILED)
+
+
 def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
@@ -132,7 +145,7 @@ def _study(args) -> int:
         interrupted = False
         try:
             if remaining:
-                failed = runner.run(settings, remaining, args.jobs, advance)
+                failed = runner.run(settings, remaining, args.jobs, advance, worker_main)
         except KeyboardInterrupt:
             interrupted = True
     from mnhs_taichi.study import report

@@ -11,7 +11,6 @@ holds the whole study; the report is made from it.
 
 import math
 import multiprocessing
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -177,19 +176,11 @@ class Claims:
             return True
 
 
-def _worker_main(settings: Settings, worker: int, claim: Claims) -> None:
-    try:
-        work(settings, worker, claim)
-    except KeyboardInterrupt:
-        sys.exit(130)
-    except Exception as error:  # noqa: BLE001  (one line to the parent's stderr, not a traceback)
-        print(f"study worker {worker}: {type(error).__name__}: {error}", file=sys.stderr)
-        sys.exit(1)
-
-
-def run(settings: Settings, remaining: int, jobs: int, progress) -> int:
+def run(settings: Settings, remaining: int, jobs: int, progress, entry) -> int:
     """Run ``remaining`` trials on ``jobs`` processes (in this one when 1); ``progress(done)`` is
-    called as trials finish. Returns how many workers failed."""
+    called as trials finish. ``entry(settings, worker, claim)`` is a worker process's main
+    function (the command line's, which reports a failure in one line). Returns how many workers
+    failed."""
     context = multiprocessing.get_context("spawn")   # Taichi's runtime does not survive a fork
     claim = Claims(context, remaining)
     study = load(settings)
@@ -197,7 +188,7 @@ def run(settings: Settings, remaining: int, jobs: int, progress) -> int:
     if jobs <= 1:
         work(settings, 0, claim, on_trial=lambda: progress(count(study, (TrialState.COMPLETE,))))
         return 0
-    workers = [context.Process(target=_worker_main, args=(settings, k, claim), daemon=True) for k in range(jobs)]
+    workers = [context.Process(target=entry, args=(settings, k, claim), daemon=True) for k in range(jobs)]
     for process in workers:
         process.start()
     try:
