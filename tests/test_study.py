@@ -158,3 +158,37 @@ def test_beating_the_paper_counts_lengths_equal_to_1e_6():
     assert report.beats(trial(1.000001, 5.0), paper, "f")          # shorter, as fast
     assert not report.beats(trial(1.0000101, 5.0), paper, "f")     # the same on both
     assert not report.beats(trial(1.0, 6.0), paper, "f")           # shorter but slower
+
+
+def test_ctrl_c_keeps_the_finished_trials_and_the_same_command_resumes(tmp_path, block_map):
+    import signal
+    import time
+
+    import optuna
+
+    args = [sys.executable, "-m", "mnhs_taichi.study", "--maps", str(block_map), "--seeds", "1",
+            "--trials", "3", "--name", "cut"]
+    env = {**os.environ, "PYTHONWARNINGS": "ignore", "PYTHONPATH": str(PROJECT)}
+    log = tmp_path / "studies" / "cut" / "study.log"
+
+    def trials():
+        storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(log)))
+        return optuna.load_study(study_name="cut", storage=storage).get_trials()
+
+    process = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline:   # wait until the first trial has finished
+        time.sleep(0.5)
+        if log.exists() and any(t.state == optuna.trial.TrialState.COMPLETE for t in trials()):
+            break
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    assert "Traceback" not in stderr and "interrupted" in stderr
+    kept = [t for t in trials() if t.state == optuna.trial.TrialState.COMPLETE]
+    assert 1 <= len(kept) < 3
+    assert not any(t.state == optuna.trial.TrialState.RUNNING for t in trials())
+    done = study(tmp_path, *args[3:])
+    assert done.returncode == 0, done.stderr
+    assert len(table(tmp_path / "studies" / "cut" / "trials.csv")) == 3

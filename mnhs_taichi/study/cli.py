@@ -128,7 +128,7 @@ def _study(args) -> int:
 
     try:
         with _bar(len(problems), "exact optima", args.quiet) as progress:
-            optima = catalogue.optima(problems, out.parent / "optima.json", catalogue.Maps(),
+            optima = catalogue.optima(problems, out / "optima.json", catalogue.Maps(),
                                       progress=lambda problem: progress.update(1))
     except (catalogue.ProblemError, MapError, EndpointError) as error:
         raise BadInput(str(error)) from None

@@ -113,7 +113,12 @@ def optima(problems: list[Problem], cache: Path, maps: Maps, progress=None) -> d
     added to the file (written whole, then renamed, so concurrent studies never corrupt it)."""
     from mnhs_taichi import PlannerConfig, plan
 
-    known = json.loads(cache.read_text()) if cache.exists() else {}
+    try:
+        known = json.loads(cache.read_text()) if cache.exists() else {}
+    except (OSError, ValueError):   # unreadable: computed again, and the file written anew
+        known = {}
+    if not isinstance(known, dict):
+        known = {}
     found: dict[str, float] = {}
     for problem in problems:
         key = problem.key()

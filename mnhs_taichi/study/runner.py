@@ -62,7 +62,7 @@ def sampler(settings: Settings, worker: int):
 
 
 def load(settings: Settings, worker: int = 0) -> optuna.Study:
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    optuna.logging.set_verbosity(optuna.logging.ERROR)   # a failed trial is reported in one line, by us
     return optuna.create_study(study_name=settings.name, storage=open_storage(settings.storage),
                                directions=list(DIRECTIONS), sampler=sampler(settings, worker),
                                load_if_exists=True)

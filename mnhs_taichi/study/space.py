@@ -10,8 +10,9 @@ from dataclasses import replace
 
 from mnhs_taichi.config import PlannerConfig
 
-PAPER = PlannerConfig()          # the project's defaults are the paper's values for these six
 PARAMS = ("alpha", "beta", "population", "generations", "crossover", "mutation")
+# Section VI of the paper; the rest of the config is the planner's default.
+PAPER = replace(PlannerConfig(), alpha=2, beta=5, population=125, generations=100, crossover=0.78, mutation=0.06)
 
 # name: (low, high, step or None, log)
 RANGES = {
