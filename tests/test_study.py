@@ -166,8 +166,9 @@ def test_ctrl_c_keeps_the_finished_trials_and_the_same_command_resumes(tmp_path,
 
     import optuna
 
-    args = [sys.executable, "-m", "mnhs_taichi.study", "--maps", str(block_map), "--seeds", "1",
-            "--trials", "3", "--name", "cut"]
+    # 30 trials of 3 runs: far more than run before the interrupt, however fast this machine is.
+    args = [sys.executable, "-m", "mnhs_taichi.study", "--maps", str(block_map), "--seeds", "3",
+            "--trials", "30", "--name", "cut"]
     env = {**os.environ, "PYTHONWARNINGS": "ignore", "PYTHONPATH": str(PROJECT)}
     log = tmp_path / "studies" / "cut" / "study.log"
 
@@ -187,8 +188,12 @@ def test_ctrl_c_keeps_the_finished_trials_and_the_same_command_resumes(tmp_path,
     assert process.returncode == 130, stderr
     assert "Traceback" not in stderr and "interrupted" in stderr
     kept = [t for t in trials() if t.state == optuna.trial.TrialState.COMPLETE]
-    assert 1 <= len(kept) < 3
+    assert 1 <= len(kept) < 30
     assert not any(t.state == optuna.trial.TrialState.RUNNING for t in trials())
-    done = study(tmp_path, *args[3:])
+    assert len(table(tmp_path / "studies" / "cut" / "trials.csv")) == len(kept)   # results of what finished
+    more = len(kept) + 1                          # the same study, one trial more
+    done = study(tmp_path, *args[3:-4], "--trials", more, "--name", "cut")
     assert done.returncode == 0, done.stderr
-    assert len(table(tmp_path / "studies" / "cut" / "trials.csv")) == 3
+    assert sorted(r["trial"] for r in table(tmp_path / "studies" / "cut" / "trials.csv")) == \
+        sorted(str(t.number) for t in trials() if t.state == optuna.trial.TrialState.COMPLETE)
+    assert len(table(tmp_path / "studies" / "cut" / "trials.csv")) == more
