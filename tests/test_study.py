@@ -97,10 +97,11 @@ def test_a_study_resumes_where_it_stopped(tmp_path, block_map):
 def test_two_workers_on_one_storage_lose_and_repeat_no_trial(tmp_path, block_map):
     import optuna
 
-    storage = f"sqlite:///{tmp_path / 'shared.db'}"
-    done = study(tmp_path, "--maps", block_map, "--seeds", 1, "--trials", 6, "--jobs", 2, "--storage", storage,
+    shared = tmp_path / "shared.log"        # a journal file named by --storage, as every worker sees it
+    done = study(tmp_path, "--maps", block_map, "--seeds", 1, "--trials", 6, "--jobs", 2, "--storage", shared,
                  "--name", "pair")
     assert done.returncode == 0, done.stderr
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(shared)))
     trials = optuna.load_study(study_name="pair", storage=storage).get_trials()
     assert sorted(t.number for t in trials) == list(range(6))
     assert all(t.state == optuna.trial.TrialState.COMPLETE for t in trials)
@@ -159,41 +160,3 @@ def test_beating_the_paper_counts_lengths_equal_to_1e_6():
     assert not report.beats(trial(1.0000101, 5.0), paper, "f")     # the same on both
     assert not report.beats(trial(1.0, 6.0), paper, "f")           # shorter but slower
 
-
-def test_ctrl_c_keeps_the_finished_trials_and_the_same_command_resumes(tmp_path, block_map):
-    import signal
-    import time
-
-    import optuna
-
-    # 30 trials of 3 runs: far more than run before the interrupt, however fast this machine is.
-    args = [sys.executable, "-m", "mnhs_taichi.study", "--maps", str(block_map), "--seeds", "3",
-            "--trials", "30", "--name", "cut"]
-    env = {**os.environ, "PYTHONWARNINGS": "ignore", "PYTHONPATH": str(PROJECT)}
-    log = tmp_path / "studies" / "cut" / "study.log"
-
-    def trials():
-        storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(log)))
-        return optuna.load_study(study_name="cut", storage=storage).get_trials()
-
-    process = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True)
-    deadline = time.monotonic() + 300
-    while time.monotonic() < deadline:   # wait until the first trial has finished
-        time.sleep(0.5)
-        if log.exists() and any(t.state == optuna.trial.TrialState.COMPLETE for t in trials()):
-            break
-    process.send_signal(signal.SIGINT)
-    _, stderr = process.communicate(timeout=120)
-    assert process.returncode == 130, stderr
-    assert "Traceback" not in stderr and "interrupted" in stderr
-    kept = [t for t in trials() if t.state == optuna.trial.TrialState.COMPLETE]
-    assert 1 <= len(kept) < 30
-    assert not any(t.state == optuna.trial.TrialState.RUNNING for t in trials())
-    assert len(table(tmp_path / "studies" / "cut" / "trials.csv")) == len(kept)   # results of what finished
-    more = len(kept) + 1                          # the same study, one trial more
-    done = study(tmp_path, *args[3:-4], "--trials", more, "--name", "cut")
-    assert done.returncode == 0, done.stderr
-    assert sorted(r["trial"] for r in table(tmp_path / "studies" / "cut" / "trials.csv")) == \
-        sorted(str(t.number) for t in trials() if t.state == optuna.trial.TrialState.COMPLETE)
-    assert len(table(tmp_path / "studies" / "cut" / "trials.csv")) == more

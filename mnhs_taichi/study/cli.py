@@ -34,9 +34,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trials", type=int, help=f"trials the study holds when done (default {DEFAULT_TRIALS}; "
                    "with --grid: every cell)")
     p.add_argument("--jobs", type=int, default=1, help="worker processes on this machine (default 1)")
-    p.add_argument("--storage", help="Optuna storage URL shared by every worker, e.g. "
-                   "postgresql://user:pw@host/db or sqlite:///studies/s.db (default: the journal file "
-                   "OUT/study.log)")
+    p.add_argument("--storage", help="the storage every worker shares: an Optuna RDB URL such as "
+                   "postgresql://user:pw@host/db, or a journal file path (default: OUT/study.log); "
+                   "sqlite:/// URLs suit one worker only")
     p.add_argument("--name", help="study name (default: 'default', or 'grid' with --grid)")
     p.add_argument("--out", type=Path, help="results folder (default: studies/NAME/)")
     p.add_argument("--grid", action="store_true", help="the plain alpha x beta grid, the rest at the paper's values")

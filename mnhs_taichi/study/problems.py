@@ -49,9 +49,9 @@ def _movingai(family: str, name: str, start, goal) -> Problem:
     return Problem(family, folder / f"{name}.map", start, goal)
 
 
-# One to two problems a family: short enough that a default study (every family, 5 seeds, 24
-# trials) finishes in about 20 minutes on two cores. The Moving AI rows are rows of the benchmark's
-# exact_optima.json (scen index in the comment).
+# One problem a family: short enough that a default study (every family, 5 seeds, 24 trials)
+# finishes within 30 minutes on two cores (25 min 15 s measured). The Moving AI problems are rows
+# of the benchmark's exact_optima.json (scen index in the comment).
 FAMILIES: dict[str, tuple[Problem, ...]] = {
     "paper": (Problem("paper", MAPS / "complex_1.png"),),                          # figure 6
     "maze": (Problem("maze", MAPS / "maze.png"),),                                 # 14 x 14 cells

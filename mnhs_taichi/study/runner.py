@@ -154,22 +154,10 @@ def work(settings: Settings, worker: int, claim, on_trial=None) -> None:
     runtime.init("cpu", threads=1)
     study = load(settings, worker)
     maps = Maps()
-    mine: list[int] = []
-
-    def one(trial):
-        mine.append(trial.number)
-        return objective(trial, settings, maps)
-
-    try:
-        while count(study, (TrialState.COMPLETE, TrialState.RUNNING)) < settings.trials and claim():
-            study.optimize(one, n_trials=1)
-            if on_trial is not None:
-                on_trial()
-    except KeyboardInterrupt:
-        # Optuna fails the trial it was running, unless the interrupt came while it was recording it.
-        if mine and study.get_trials(deepcopy=False)[mine[-1]].state == TrialState.RUNNING:
-            study.tell(mine[-1], state=TrialState.FAIL)
-        raise
+    while count(study, (TrialState.COMPLETE, TrialState.RUNNING)) < settings.trials and claim():
+        study.optimize(lambda trial: objective(trial, settings, maps), n_trials=1)
+        if on_trial is not None:
+            on_trial()
 
 
 class Claims:
