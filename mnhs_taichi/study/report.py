@@ -26,7 +26,7 @@ from pathlib import Path
 from optuna.trial import TrialState
 
 from mnhs_taichi.study import space
-from mnhs_taichi.study.runner import families
+from mnhs_taichi.study.runner import families, mean
 
 QUALITY_SLACK = 1e-4
 SAME_LENGTH = 1e-6
@@ -46,7 +46,7 @@ def rows(study) -> list[dict]:
         row = {"trial": trial.number, **params, "paper": params == paper, "families": families(runs),
                "runs": runs}
         fams = row["families"].values()
-        row["families"][ALL] = {key: _mean([f[key] for f in fams]) for key in FAMILY_KEYS}
+        row["families"][ALL] = {key: mean([f[key] for f in fams]) for key in FAMILY_KEYS}
         out.append(row)
     return out
 
@@ -196,12 +196,6 @@ def _plots(out: Path, trials: list[dict], names: list[str], grid: bool) -> None:
         _save(figure, out / f"heatmap_{'quality' if key == 'ratio' else key.removesuffix('_s')}.png")
 
 
-def _mean(values: list[float]) -> float:
-    """The mean of the values that are numbers (nan when none is)."""
-    kept = [v for v in values if not math.isnan(v)]
-    return sum(kept) / len(kept) if kept else math.nan
-
-
 def _excess(ratio: float) -> float:
     """How much longer than the optimum, floored where a log scale can show it."""
     return max(ratio - 1.0, 1e-9)
@@ -243,7 +237,7 @@ def _markdown(name: str, trials: list[dict], names: list[str], summary: dict, gr
             groups.setdefault(_beta_bin(row[key], grid) if key == "beta" else str(row[key]), []).append(row)
         for family in names:
             for value in sorted(groups, key=lambda v: int(v.split("-")[0])):
-                mean = {k: _mean([r["families"][family][k] for r in groups[value]]) for k in FAMILY_KEYS}
-                lines.append(f"| {family} | {value} | {len(groups[value])} | {mean['ratio']:.6f} | "
-                             f"{mean['ea_ratio']:.4f} | {mean['time_s']:.2f} | {mean['fallback']:.2f} |")
+                means = {k: mean([r["families"][family][k] for r in groups[value]]) for k in FAMILY_KEYS}
+                lines.append(f"| {family} | {value} | {len(groups[value])} | {means['ratio']:.6f} | "
+                             f"{means['ea_ratio']:.4f} | {means['time_s']:.2f} | {means['fallback']:.2f} |")
     return "\n".join(lines) + "\n"

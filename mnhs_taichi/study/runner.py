@@ -103,13 +103,15 @@ def families(runs: list[dict]) -> dict[str, dict]:
             "time_s": sum(run["time_s"] for run in mine) / len(mine),
             "fallback": sum(run["fallback"] for run in mine) / len(mine),
             "failed": sum(not run["found"] for run in mine) / len(mine),
-            "ea_ratio": _mean([run["ea_ratio"] for run in mine if run["ea_ratio"] is not None]),
+            "ea_ratio": mean([run["ea_ratio"] for run in mine if run["ea_ratio"] is not None]),
         }
     return out
 
 
-def _mean(values: list[float]) -> float:
-    return sum(values) / len(values) if values else math.nan
+def mean(values: list[float]) -> float:
+    """The mean of the values that are numbers (nan when none is)."""
+    kept = [v for v in values if not math.isnan(v)]
+    return sum(kept) / len(kept) if kept else math.nan
 
 
 def objective(trial: optuna.Trial, settings: Settings, maps: Maps) -> tuple[float, float]:
