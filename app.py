@@ -2,10 +2,12 @@
 
     python app.py --map maps/maze.png            # the paper's defaults; writes recordings/maze.rrd
     python app.py --map maze.png --open          # a bare name is looked up in maps/ too
+    python app.py --scenario maps/scenarios/crossing.toml --metrics crossing.json   # moving obstacles
 
-Exit status: 0 path found, 1 no path found (the recording is still written), 2 bad input (one line
-on stderr naming the problem), 130 interrupted by Ctrl-C (what was done so far is recorded; a
-second Ctrl-C stops at once without a recording).
+Exit status: 0 path found (with --scenario: the goal reached without a collision), 1 no path found
+(the goal not reached in the time limit, or a collision; the recording is still written), 2 bad
+input (one line on stderr naming the problem), 130 interrupted by Ctrl-C (what was done so far is
+recorded; a second Ctrl-C stops at once without a recording).
 """
 
 import signal
@@ -52,8 +54,16 @@ def build_parser():
 
     p = Parser(prog="app.py", description="EA + Multi-Neuron Heuristic Search path planner (Kala et al.) "
                "with Taichi line of sight and a Rerun recording.")
-    p.add_argument("--map", required=True, help="map image (PNG/JPG/BMP/PGM/TIFF) or Moving AI .map; "
+    p.add_argument("--map", help="map image (PNG/JPG/BMP/PGM/TIFF), Moving AI .map or ROS .yaml; "
                    "a bare name is also looked up in maps/")
+    sim = p.add_argument_group("moving obstacles (instead of --map)")
+    sim.add_argument("--scenario", type=Path, help="run a dynamic scenario (TOML, SPEC \"Dynamic scenarios\"): "
+                     "the robot drives it, re-planning as the obstacles move; --seed other than the "
+                     "scenario's also shifts the obstacles' phases")
+    sim.add_argument("--metrics", type=Path, help="with --scenario: write the run's metrics to FILE.json")
+    sim.add_argument("--replan", choices=("warm", "scratch", "grid"), default="warm",
+                     help="with --scenario: warm (one planner kept all run long, default), scratch (a new "
+                     "planner at every re-plan) or grid (grid A* from the robot's cell)")
     planner = p.add_argument_group("planner (PlannerConfig)")
     for name, kind, default, text, choices in options():
         flag = "--" + name.replace("_", "-")
@@ -62,7 +72,8 @@ def build_parser():
                                  help=f"{text} (default: {'on' if default else 'off'})")
         else:
             planner.add_argument(flag, type=kind, default=default, choices=choices, help=f"{text} (default: {default})")
-    p.add_argument("--seed", type=int, default=0, help="random seed (>= 0); the same seed gives the same path")
+    p.add_argument("--seed", type=int, help="random seed (>= 0, default 0; a scenario's own); the same seed "
+                   "gives the same path")
     p.add_argument("--start", type=cell_arg, help="start cell X,Y (column,row); default: the free cell "
                    "nearest the top-left corner")
     p.add_argument("--goal", type=cell_arg, help="goal cell X,Y; default: the free cell nearest the "
@@ -119,6 +130,7 @@ def prepare(args):
     grid_map = load_map(path, invert=args.invert, unknown=args.unknown)
     in_metres(args, grid_map)
     config = PlannerConfig(**{f.name: getattr(args, f.name) for f in dataclasses.fields(PlannerConfig)})
+    args.seed = 0 if args.seed is None else args.seed
     if args.seed < 0:
         raise BadInput(f"--seed must be an integer >= 0, got {args.seed}")
     low, high = SPEED_RANGE
@@ -126,15 +138,21 @@ def prepare(args):
         raise BadInput(f"--speed must be a number of px/s in [{low:g}, {high:g}], got {args.speed:g}")
     if args.path_out is not None:
         pathfile.check_target(args.path_out, grid_map.has_scale)
-    out = args.out or project / "recordings" / f"{grid_map.name}.rrd"
-    if out.suffix != ".rrd":
-        raise BadInput(f"--out {out}: a recording file must end in .rrd")
-    if out.exists() and not out.is_file():
-        raise BadInput(f"--out {out}: exists and is not a file")
-    if not out.parent.is_dir():
-        raise BadInput(f"--out {out}: folder {out.parent} does not exist")
+    out = checked_file("--out", args.out or project / "recordings" / f"{grid_map.name}.rrd", ".rrd")
     planner = make_planner(grid_map, args.start, args.goal, config, seed=args.seed)
     return grid_map, config, planner, out
+
+
+def checked_file(flag: str, path, suffix: str):
+    """An output file the run may write: the right suffix, not a folder, in a folder that exists."""
+    what = "a recording" if suffix == ".rrd" else "a metrics file"
+    if path.suffix != suffix:
+        raise BadInput(f"{flag} {path}: {what} must end in {suffix}")
+    if path.exists() and not path.is_file():
+        raise BadInput(f"{flag} {path}: exists and is not a file")
+    if not path.parent.is_dir():
+        raise BadInput(f"{flag} {path}: folder {path.parent} does not exist")
+    return path
 
 
 def in_metres(args, grid_map) -> None:
@@ -223,16 +241,26 @@ def planned(args, config, planner, recorder, interrupted: list):
 def run(argv, interrupted: list) -> int:
     """The run itself; ``interrupted`` becomes non-empty at the first Ctrl-C (see :func:`main`)."""
     from mnhs_taichi import EndpointError, MapError
+    from mnhs_taichi.errors import ScenarioError
     from mnhs_taichi.pathfile import PathFileError
     from mnhs_taichi.recording import RecordingError, RerunRecorder
 
+    argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        args = build_parser().parse_args(joined_values(list(sys.argv[1:] if argv is None else argv)))
-        grid_map, config, planner, out = prepare(args)
-        recorder = RerunRecorder(out, speed=args.speed)
-    except (BadInput, MapError, EndpointError, RecordingError, PathFileError, ValueError) as error:
+        args = build_parser().parse_args(joined_values(argv))
+        if args.scenario is not None or args.metrics is not None:
+            scenario = prepare_scenario(args, argv)
+        elif args.map is None:
+            raise BadInput("one of --map or --scenario is required")
+        else:
+            scenario = None
+            grid_map, config, planner, out = prepare(args)
+            recorder = RerunRecorder(out, speed=args.speed)
+    except (BadInput, MapError, EndpointError, RecordingError, PathFileError, ScenarioError, ValueError) as error:
         print(f"app.py: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    if scenario is not None:
+        return run_scenario(args, *scenario, interrupted)
     try:
         result, arch = planned(args, config, planner, recorder, interrupted)
     except BaseException:   # a second Ctrl-C included: the half-written recording goes, an older one stays
@@ -256,6 +284,77 @@ def run(argv, interrupted: list) -> int:
     if result.status is PlanStatus.INTERRUPTED:
         return EXIT_INTERRUPTED
     return EXIT_FOUND if result.feasible else EXIT_NO_PATH
+
+
+def prepare_scenario(args, argv: list[str]):
+    """A --scenario run's input, checked before Taichi starts: the file, its map, its start and goal
+    for the robot's radius, the output files. ``(scenario, grid_map, out, recorder)``."""
+    from pathlib import Path
+
+    from mnhs_taichi import load_map
+    from mnhs_taichi.config import options
+    from mnhs_taichi.grid import problem_grid
+    from mnhs_taichi.recording import SimRecorder
+    from mnhs_taichi.scenario import load_scenario
+
+    if args.scenario is None:
+        raise BadInput("--metrics needs --scenario")
+    if args.map is not None:
+        raise BadInput("--map and --scenario cannot be used together (the scenario names its map)")
+    flags = {"--" + name.replace("_", "-") for name, *_ in options()}
+    flags |= {"--no-" + flag[2:] for flag in flags} | {"--start", "--goal", "--path-out", "--start-m", "--goal-m",
+                                                       "--radius-m", "--speed-m", "--speed", "--invert", "--unknown"}
+    given = sorted({word.split("=")[0] for word in argv} & flags)
+    if given:
+        raise BadInput(f"{given[0]}: not used with --scenario (the scenario sets the robot, the simulator the planner)")
+    if args.seed is not None and args.seed < 0:
+        raise BadInput(f"--seed must be an integer >= 0, got {args.seed}")
+    project = Path(__file__).resolve().parent
+    scenario = load_scenario(args.scenario)
+    grid_map = load_map(scenario.map_path(project / "maps"))
+    problem_grid(grid_map.free, scenario.robot.radius, scenario.start, scenario.goal)
+    if args.metrics is not None:
+        checked_file("--metrics", args.metrics, ".json")
+    out = checked_file("--out", args.out or project / "recordings" / f"{scenario.name}.rrd", ".rrd")
+    return scenario, grid_map, out, SimRecorder(out, context={"replan": args.replan})
+
+
+def run_scenario(args, scenario, grid_map, out, recorder, interrupted: list) -> int:
+    """Drive the scenario into the recording, write the metrics, say how it went."""
+    import json
+    import os
+    import tempfile
+
+    try:
+        import mnhs_taichi
+        from mnhs_taichi.simulate import simulate
+
+        if interrupted:
+            raise KeyboardInterrupt
+        recorder.context["arch"] = mnhs_taichi.init(args.arch)
+        result = simulate(scenario, grid_map, replanner=args.replan, seed=args.seed, observer=recorder,
+                          should_stop=lambda: bool(interrupted))
+        recorder.close()
+    except BaseException:   # a second Ctrl-C included: the half-written recording goes
+        recorder.abort()
+        raise
+    metrics = result.metrics()
+    if args.metrics is not None:   # written whole, then moved into place
+        handle, tmp = tempfile.mkstemp(prefix=f".{args.metrics.name}.", suffix=".tmp", dir=args.metrics.parent)
+        with os.fdopen(handle, "w") as f:
+            json.dump(metrics, f)
+        os.replace(tmp, args.metrics)
+    if not args.quiet:
+        latency = {k: "-" if v is None else f"{v:.1f}" for k, v in metrics["replan_ms"].items()}
+        outcome = (f"reached the goal in {metrics['time_to_goal']:.2f} s" if result.reached
+                   else f"did not reach the goal in {scenario.time_limit:g} s")
+        print(f"{scenario.name} (re-planning {args.replan}, seed {result.seed}): {outcome} (lower bound "
+              f"{metrics['lower_bound_time']:.2f} s), {metrics['collisions']} collisions, {metrics['replans']} "
+              f"re-plans ({metrics['replans_found']} found a path), latency median {latency['median']} ms, "
+              f"p95 {latency['p95']} ms\nrecording: {out}" + (f"\nmetrics: {args.metrics}" if args.metrics else ""))
+    if interrupted:
+        return EXIT_INTERRUPTED
+    return EXIT_FOUND if result.reached and not result.contacts else EXIT_NO_PATH
 
 
 def main(argv=None) -> int:

@@ -72,18 +72,21 @@ def _first_entry(intervals, duration: float) -> float:
     return best
 
 
-def box_entry(r0: np.ndarray, v: np.ndarray, half: np.ndarray, radius: float, duration: float) -> float:
+def box_entry(r0: np.ndarray, v: np.ndarray, half: np.ndarray, radius, duration: float) -> float:
     """The first s in [0, duration] at which a disc of ``radius`` centred at r0 + s v overlaps a box
-    |x| <= half centred at the origin (rows: B boxes), inf if never. r0, half (B, 2); v (2,) or (B, 2)."""
+    |x| <= half centred at the origin (rows: B boxes), inf if never. r0, half (B, 2); v (2,) or (B, 2);
+    ``radius`` one number or one per row (B,). A box of half size 0 is a point, so a disc of radius
+    R is the box 0 met by a disc of R + radius."""
     r0 = np.asarray(r0, dtype=np.float64).reshape(-1, 2)
     half = np.asarray(half, dtype=np.float64).reshape(-1, 2)
     v = np.broadcast_to(np.asarray(v, dtype=np.float64), r0.shape)
-    grow = np.array([radius, 0.0])
-    parts = [_slab(r0, v, half + grow), _slab(r0, v, half + grow[::-1])]
-    if radius > 0:
+    rho = np.broadcast_to(np.asarray(radius, dtype=np.float64), (len(r0),))
+    zero = np.zeros(len(r0))
+    parts = [_slab(r0, v, half + np.stack([rho, zero], axis=1)), _slab(r0, v, half + np.stack([zero, rho], axis=1))]
+    if np.any(rho > 0):
         for sx in (-1.0, 1.0):
             for sy in (-1.0, 1.0):
-                parts.append(_disc(r0 - half * [sx, sy], v, np.full(len(r0), radius)))
+                parts.append(_disc(r0 - half * [sx, sy], v, rho))
     return _first_entry(parts, duration)
 
 

@@ -12,6 +12,7 @@ only error is float64 rounding (~1e-12 px), far inside SPEC's eps = 1e-3 px band
 in ``kernels/los.py`` runs the same walk in float32.
 """
 
+import itertools
 import math
 
 import numpy as np
@@ -108,6 +109,9 @@ def _segment_box_distance(a: np.ndarray, b: np.ndarray, boxes: np.ndarray) -> np
     return np.where(meets, 0.0, best)
 
 
+_PIECE = 16.0   # px: path_clearance measures a long segment in pieces this long
+
+
 def path_clearance(free: np.ndarray, path: np.ndarray, reach: float = math.inf) -> float:
     """The least distance px from the polyline ``path`` (K, 2) to any obstacle square of ``free`` or
     the outside of the map, exact in float64. Obstacles farther than ``reach`` from a segment's
@@ -117,7 +121,14 @@ def path_clearance(free: np.ndarray, path: np.ndarray, reach: float = math.inf) 
     # The outside: distance to the border is linear along a segment, least at a vertex.
     best = float(np.min([path[:, 0], width - path[:, 0], path[:, 1], height - path[:, 1]]))
     margin = min(reach, max(height, width))
-    for a, b in zip(path[:-1], path[1:]) if len(path) > 1 else [(path[0], path[0])]:
+    pieces = []
+    for a, b in itertools.pairwise(path) if len(path) > 1 else [(path[0], path[0])]:
+        # A long segment is looked at in pieces, so only the obstacles near it are measured (with a
+        # finite reach; the distance to the segment is the least over its pieces).
+        count = 1 if not math.isfinite(reach) else max(1, math.ceil(np.hypot(*(b - a)) / _PIECE))
+        ends = a + np.linspace(0.0, 1.0, count + 1)[:, None] * (b - a)
+        pieces.extend(itertools.pairwise(ends))
+    for a, b in pieces:
         x0, y0 = np.floor(np.minimum(a, b) - margin).astype(int)
         x1, y1 = np.ceil(np.maximum(a, b) + margin).astype(int)
         x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, width), min(y1, height)

@@ -136,22 +136,38 @@ class Planner:
         if self.status is PlanStatus.INTERRUPTED:
             self.status = None
 
-    def update_map(self, free: np.ndarray) -> None:
+    def update_map(self, free: np.ndarray, *, grown: np.ndarray | None = None, reseed: bool = True,
+                   start=None) -> None:
         """A new occupancy grid (H, W) bool, the map's shape, obstacles not yet grown by the radius.
         The population is kept and re-scored at the next step; paths found on the old grid are
-        forgotten, so no later step or result reports one the new grid blocks."""
+        forgotten, so no later step or result reports one the new grid blocks.
+
+        ``grown``: the same grid already grown by the radius, where the caller has it cheaper (a
+        simulator grows only what moved); every reported path is still checked exactly against
+        ``free``. ``reseed=False``: no seed path is searched for on the new grid, so a result with no
+        EA path holding is "no path" at once (a warm re-plan that must stay fast). ``start``: move the
+        start there too (:meth:`move_start`), with one connectivity check for both."""
         free = np.array(free, dtype=bool)   # a copy: the caller may go on changing theirs
         if free.shape != self.base_free.shape:
             raise ValueError(f"the new grid must have the map's shape {self.base_free.shape}, got {free.shape}")
+        if grown is not None and np.shape(grown) != free.shape:
+            raise ValueError(f"the grown grid must have the map's shape {free.shape}, got {np.shape(grown)}")
+        if start is not None:
+            self._move_start(start)
         self.base_free = free
-        self.free = inflate(free, self.config.radius)
+        self.free = inflate(free, self.config.radius) if grown is None else np.array(grown, dtype=bool)
         if self._started and self.status is not PlanStatus.NO_PATH:
             self.sight = self._make_sight(self.free)
-        self._forget()
+        self._forget(reseed)
 
-    def move_start(self, point) -> None:
+    def move_start(self, point, *, reseed: bool = True) -> None:
         """The start moves to ``point`` (x, y) px, a float point (the robot's position). The waypoints
-        keep their places on the map; the source-goal frame turns to the new source."""
+        keep their places on the map; the source-goal frame turns to the new source. ``reseed`` as
+        for :meth:`update_map`."""
+        self._move_start(point)
+        self._forget(reseed)
+
+    def _move_start(self, point) -> None:
         point = np.asarray(point, dtype=np.float64).reshape(2)
         height, width = self.free.shape
         if not (np.isfinite(point).all() and 0 < point[0] < width and 0 < point[1] < height):
@@ -162,9 +178,23 @@ class Planner:
             on_map = self.frame.to_map(self.population)
             self.frame = ea.Frame.between(self.source, self.target, (self.map.width, self.map.height))
             self.population = ea.repair(self.frame, self.frame.to_frame(on_map))
-        self._forget()
 
-    def _forget(self) -> None:
+    def suggest(self, *polylines) -> None:
+        """Put free polylines (K, 2) px from the start to the goal into the population in place of its
+        last individuals (never an elite), one each: its turning points, the rest of the waypoints
+        spread along it. A re-planning caller hands in the plan it is driving (and detours of it), so
+        the EA keeps that route while it looks for a better one."""
+        polylines = [np.asarray(p, dtype=np.float64).reshape(-1, 2) for p in polylines]
+        if any(len(p) < 2 for p in polylines):
+            raise ValueError("a suggested path needs at least its two ends")
+        self._setup()
+        room = self.config.population - self.config.elite
+        if self.status is not None or not polylines or room <= 0:
+            return
+        for k, polyline in enumerate(polylines[:room]):
+            self.population[-1 - k] = seeding.seeded_individuals(self.frame, polyline, 1, self.beta, self.rng)[0]
+
+    def _forget(self, reseed: bool = True) -> None:
         was = self.reachable
         self.reachable = connected(self.free, self.start, self.goal)
         if self._started and not was and self.reachable and self.status is PlanStatus.NO_PATH:
@@ -174,19 +204,20 @@ class Planner:
             self.notes = [note for note in self.notes if note != NOT_CONNECTED]
         self._pool.clear()
         self._scorer.forget()
-        self._fallback, self._fallback_stale = None, True
+        self._fallback, self._fallback_stale = None, reseed
         self._result = None
 
-    def result(self) -> PlanResult:
-        """The best path so far that passes the float64 check (refined when the config says so)."""
+    def result(self, refine: bool | None = None) -> PlanResult:
+        """The best path so far that passes the float64 check, refined when ``refine`` says so (None:
+        as the config says; a warm re-plan that hands its plan back with :meth:`suggest` may skip it)."""
         self._setup()
-        if self._result is not None:
+        if self._result is not None and refine is None:
             return self._result
         t_begin = time.perf_counter()
         timings = dict(self.timings)
         fallbacks = [self._fallback] if not self._fallback_stale and self._fallback is not None else []
         # An interrupted run reports what it has at once, unrefined.
-        tighten = self.config.refine and self.status is not PlanStatus.INTERRUPTED
+        tighten = (self.config.refine if refine is None else refine) and self.status is not PlanStatus.INTERRUPTED
         notify(self.observer, "on_stage", "refine", True)
         path, ea_length = final_path(self.sight, self._pool.candidates(), fallbacks, tighten, timings,
                                      self._accept) if self.sight is not None else (None, math.nan)
@@ -204,13 +235,15 @@ class Planner:
         if found and self._pool.kept and math.isnan(ea_length):
             notes.append("no EA path passed the float64 check: the seed path, refined, is reported")
         timings["total"] = sum(self.timings.values()) + time.perf_counter() - t_begin
-        self._result = PlanResult(
+        result = PlanResult(
             path=path if found else np.zeros((0, 2)), length=path_length(path) if found else math.inf,
             feasible=found, status=status, history=list(self.history), start=self.start, goal=self.goal,
             beta=self.beta, timings=timings, seed=self.seed, config=self.config, ea_length=ea_length,
             notes=notes)
-        notify(self.observer, "on_finish", self._result)
-        return self._result
+        if refine is None:
+            self._result = result
+        notify(self.observer, "on_finish", result)
+        return result
 
     def _make_sight(self, free: np.ndarray):
         if self._sight is not None and np.array_equal(self._sight.free, free):

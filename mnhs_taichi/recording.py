@@ -35,6 +35,8 @@ COLOURS = {
     "start": (40, 200, 70, 255),
     "goal": (220, 40, 220, 255),
     "robot": (255, 140, 0, 255),
+    "obstacle": (70, 110, 200, 200),
+    "trail": (255, 170, 60, 200),
 }
 NEURON_COLOURS = [(235, 60, 60), (60, 120, 235), (40, 180, 90), (230, 160, 20), (160, 70, 210), (20, 180, 190)]
 SIM_FPS = 30.0
@@ -196,3 +198,79 @@ class RerunRecorder:
             self.rec.disconnect()
         finally:
             self.tmp.unlink(missing_ok=True)
+
+
+def sim_blueprint():
+    """The world beside the clearance and re-plan latency plots, the events below them."""
+    import rerun.blueprint as rrb
+
+    side = rrb.Vertical(
+        rrb.TimeSeriesView(origin="sim/clearance", name="clearance (px)"),
+        rrb.TimeSeriesView(origin="sim/replan_ms", name="re-plan latency (ms)"),
+        rrb.TextLogView(origin="events", name="events"),
+        row_shares=[2, 2, 3],
+    )
+    return rrb.Blueprint(rrb.Horizontal(rrb.Spatial2DView(origin="world", name="world"), side,
+                                        column_shares=[3, 2]), collapse_panels=True)
+
+
+class SimRecorder(RerunRecorder):
+    """Observer of :func:`~mnhs_taichi.simulate.simulate` on timeline ``sim_time`` (SPEC, "Dynamic
+    scenarios"): ``world/map`` (static), ``world/obstacles`` (each tick), ``world/robot``,
+    ``world/plan``, ``world/trail``, ``events`` (re-plans, waits, steps aside), ``sim/clearance``
+    (px from the robot disc to the nearest obstacle or wall) and ``sim/replan_ms``. ``close`` and
+    ``abort`` as for :class:`RerunRecorder`."""
+
+    TRAIL_EVERY = 5   # ticks between two trail updates
+
+    def on_sim_start(self, scenario, grid_map) -> None:
+        from mnhs_taichi.grid import inflate
+
+        rr, rec = self.rr, self.rec
+        rec.send_blueprint(sim_blueprint(), make_active=True, make_default=True)
+        self.radius = float(scenario.robot.radius)
+        self.free = grid_map.free
+        self.trail: list = []
+        self.scale = float(np.clip(max(grid_map.free.shape) / 1000.0, 0.25, 8.0))
+        image = map_image(grid_map.free, inflate(grid_map.free, self.radius), grid_map.unknown)
+        rec.log("world/map", rr.Image(image), static=True)
+        for name, cell in (("start", scenario.start), ("goal", scenario.goal)):
+            rec.log(f"world/{name}", rr.Points2D([np.add(cell, 0.5)], radii=[6.0 * self.scale],
+                                                 colors=[COLOURS[name]], labels=[name]), static=True)
+        config = {"scenario": scenario.name, "map": scenario.map, "seed": scenario.seed, "dt": scenario.dt,
+                  "time_limit": scenario.time_limit, "robot": asdict(scenario.robot),
+                  "obstacles": len(scenario.obstacles), **self.context}
+        rec.log("config", rr.TextDocument("```json\n" + json.dumps(config, indent=2) + "\n```",
+                                          media_type=rr.MediaType.MARKDOWN), static=True)
+
+    def on_tick(self, t, position, sensed, plan) -> None:
+        from mnhs_taichi.geometry import path_clearance
+
+        rr, rec = self.rr, self.rec
+        rec.set_time("sim_time", duration=float(t))
+        discs = np.all(sensed.half == 0, axis=1)
+        rec.log("world/obstacles/discs", rr.Points2D(sensed.centre[discs], radii=sensed.rho[discs],
+                                                     colors=[COLOURS["obstacle"]]))
+        rec.log("world/obstacles/boxes", rr.Boxes2D(centers=sensed.centre[~discs], half_sizes=sensed.half[~discs],
+                                                    colors=[COLOURS["obstacle"]]))
+        rec.log("world/robot", rr.Points2D([position], radii=[max(self.radius, 3.0 * self.scale)],
+                                           colors=[COLOURS["robot"]]))
+        rec.log("world/plan", rr.LineStrips2D([plan] if plan is not None and len(plan) > 1 else [],
+                                              radii=1.5 * self.scale, colors=[COLOURS["path"]]))
+        self.trail.append(np.asarray(position, dtype=np.float64))
+        if len(self.trail) % self.TRAIL_EVERY == 1:
+            rec.log("world/trail", rr.LineStrips2D([np.asarray(self.trail)], radii=1.0 * self.scale,
+                                                   colors=[COLOURS["trail"]]))
+        offset = np.abs(np.asarray(position) - sensed.centre) - sensed.half
+        gaps = np.hypot(*np.maximum(offset, 0.0).T) - sensed.rho
+        nearest = min(float(gaps.min()) if len(gaps) else math.inf,
+                      path_clearance(self.free, np.asarray([position]), reach=100.0))
+        rec.log("sim/clearance", rr.Scalars([min(nearest, 100.0) - self.radius]))
+
+    def on_event(self, t, text) -> None:
+        self.rec.set_time("sim_time", duration=float(t))
+        self.rec.log("events", self.rr.TextLog(text))
+
+    def on_replan(self, t, milliseconds) -> None:
+        self.rec.set_time("sim_time", duration=float(t))
+        self.rec.log("sim/replan_ms", self.rr.Scalars([float(milliseconds)]))

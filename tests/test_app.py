@@ -108,7 +108,7 @@ BAD = [
     (["--map", "{block}", "--out", "run.txt"], "must end in .rrd"),
     (["--map", "{block}", "--out", "/no/such/folder/x.rrd"], "does not exist"),
     (["--map", "{block}", "--speed", "0"], "--speed must be a number of px/s in [0.01, 1e+06]"),
-    ([], "the following arguments are required: --map"),
+    ([], "one of --map or --scenario is required"),
     (["--map", "{block}", "--seed", "-1"], "--seed must be an integer >= 0, got -1"),
     (["--map", "{block}", "--speed", "1e-9"], "--speed must be a number of px/s in"),
     (["--map", "{block}", "--speed", "nan"], "--speed must be a number of px/s in"),

@@ -1,0 +1,148 @@
+"""Moving obstacles: every shipped scenario, many seeds, three ways to re-plan, one controller.
+
+    python benchmarks/dynamic.py [--seeds 20] [--baseline-seeds 20] [--jobs 2] [--scenarios crossing ...]
+
+The re-planners (``mnhs_taichi.simulate``): ``warm`` (ours: one engine kept all run long),
+``scratch`` (a new fused planner at every re-plan), ``grid`` (8-connected grid A*, MNHS alpha = 1,
+from the robot's cell at every re-plan). Seed s > 0 also shifts every obstacle's phase at random
+(``simulate.shifted``). ``--baseline-seeds`` runs the two baselines on the first seeds only (each of
+their runs takes minutes on a 1000 x 1000 map). Each run is one process with Taichi on one thread;
+``--jobs`` runs that many side by side (their latencies are then measured beside one another).
+
+Prints a markdown table (success, collisions, time to goal / the static lower bound, re-plan latency
+median / p95 / max, the share of re-plans that found a path) and writes it, the per-run metrics and a
+figure of seed 0's trajectories to ``benchmarks/results/dynamic.{md,json,png}``.
+"""
+
+import argparse
+import json
+import math
+import sys
+import time
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "maps" / "scenarios"
+RESULTS = ROOT / "benchmarks" / "results"
+REPLANNERS = ("warm", "scratch", "grid")
+
+
+def _scenario(name: str):
+    from mnhs_taichi.maps import load_map
+    from mnhs_taichi.scenario import load_scenario
+
+    scenario = load_scenario(SCENARIOS / f"{name}.toml")
+    return scenario, load_map(scenario.map_path(ROOT / "maps"))
+
+
+def lower_bound(name: str) -> float:
+    """The exact static optimum px of a scenario (the robot's radius, no moving obstacles)."""
+    from mnhs_taichi import PlannerConfig, plan
+
+    scenario, grid_map = _scenario(name)
+    return plan(grid_map, scenario.start, scenario.goal,
+                PlannerConfig(planner="exact", radius=scenario.robot.radius)).length
+
+
+def one_run(task) -> dict:
+    name, replanner, seed, bound = task
+    import mnhs_taichi
+    from mnhs_taichi.simulate import simulate
+
+    mnhs_taichi.init("cpu", threads=1)
+    scenario, grid_map = _scenario(name)
+    t0 = time.perf_counter()
+    result = simulate(scenario, grid_map, replanner=replanner, seed=seed, lower_bound=bound)
+    metrics = result.metrics()
+    metrics["wall_s"] = time.perf_counter() - t0
+    metrics["replan_all_ms"] = [round(v, 3) for v in result.replan_ms]
+    return metrics
+
+
+def table(runs: list[dict], names: list[str]) -> str:
+    lines = [("| scenario | re-planner | runs | reached | collisions | time / lower bound (mean, max) | "
+             "re-plans | found a path | re-plan ms median | p95 | max |"),
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for name in names:
+        for replanner in REPLANNERS:
+            mine = [r for r in runs if r["scenario"] == name and r["replanner"] == replanner]
+            if not mine:
+                continue
+            reached = [r for r in mine if r["reached"]]
+            ratios = [r["time_to_goal"] / r["lower_bound_time"] for r in reached]
+            latency = np.concatenate([r["replan_all_ms"] for r in mine]) if mine else np.zeros(0)
+            replans = sum(r["replans"] for r in mine)
+            found = sum(r["replans_found"] for r in mine)
+            ratio = f"{np.mean(ratios):.3f}, {np.max(ratios):.3f}" if ratios else "-"
+            lines.append(
+                f"| {name} | {replanner} | {len(mine)} | {len(reached)}/{len(mine)} | "
+                f"{sum(r['collisions'] for r in mine)} | {ratio} | {replans} | "
+                f"{found / replans:.0%} | {np.median(latency):.1f} | {np.percentile(latency, 95):.1f} | "
+                f"{latency.max():.1f} |" if len(latency) else f"| {name} | {replanner} | {len(mine)} | - |")
+    return "\n".join(lines)
+
+
+def figure(runs: list[dict], names: list[str], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    colours = {"warm": "tab:orange", "scratch": "tab:blue", "grid": "tab:green"}
+    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 4.4))
+    for ax, name in zip(np.atleast_1d(axes), names):
+        scenario, grid_map = _scenario(name)
+        ax.imshow(grid_map.free, cmap="gray", vmin=0, vmax=1, interpolation="nearest")
+        for ob in scenario.obstacles:
+            route = np.vstack([ob.path, ob.path[:1]]) if ob.mode == "loop" else ob.path
+            ax.plot(route[:, 0], route[:, 1], ":", color="tab:purple", lw=1)
+        for replanner in REPLANNERS:
+            mine = [r for r in runs if r["scenario"] == name and r["replanner"] == replanner and r["seed"] == 0]
+            for r in mine:
+                track = np.asarray(r["trajectory"])
+                ax.plot(track[:, 1], track[:, 2], color=colours[replanner], lw=1.2, label=replanner)
+        ax.set_title(name)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    np.atleast_1d(axes)[0].legend(loc="lower left", fontsize=8)
+    fig.suptitle("seed 0: the robot's trajectory (obstacle routes dotted)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--scenarios", nargs="*", default=sorted(p.stem for p in SCENARIOS.glob("*.toml")))
+    parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--baseline-seeds", type=int, default=20)
+    parser.add_argument("--replanners", nargs="*", default=list(REPLANNERS), choices=REPLANNERS)
+    parser.add_argument("--jobs", type=int, default=1)
+    parser.add_argument("--out", type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+    bounds = {name: lower_bound(name) for name in args.scenarios}
+    tasks = [(name, replanner, seed, bounds[name]) for replanner in args.replanners for name in args.scenarios
+             for seed in range(args.seeds if replanner == "warm" else args.baseline_seeds)]
+    runs, t0 = [], time.perf_counter()
+    with get_context("spawn").Pool(args.jobs) as pool:
+        for k, metrics in enumerate(pool.imap_unordered(one_run, tasks), 1):
+            runs.append(metrics)
+            print(f"[{k}/{len(tasks)} {time.perf_counter() - t0:.0f} s] {metrics['scenario']} {metrics['replanner']} "
+                  f"seed {metrics['seed']}: reached {metrics['reached']}, collisions {metrics['collisions']}, "
+                  f"p95 {metrics['replan_ms']['p95']} ms", file=sys.stderr, flush=True)
+    runs.sort(key=lambda r: (r["scenario"], REPLANNERS.index(r["replanner"]), r["seed"]))
+    text = table(runs, args.scenarios)
+    print(text)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "dynamic.md").write_text(
+        f"`python benchmarks/dynamic.py --seeds {args.seeds} --baseline-seeds {args.baseline_seeds} "
+        f"--jobs {args.jobs}`, {time.perf_counter() - t0:.0f} s\n\n{text}\n")
+    (args.out / "dynamic.json").write_text(json.dumps(runs))
+    figure(runs, args.scenarios, args.out / "dynamic.png")
+    return 0 if all(r["collisions"] == 0 for r in runs) and not any(math.isnan(r["wall_s"]) for r in runs) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
