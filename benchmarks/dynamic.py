@@ -11,7 +11,8 @@ their runs takes minutes on a 1000 x 1000 map). Each run is one process with Tai
 
 Prints a markdown table (success, collisions, time to goal / the static lower bound, re-plan latency
 median / p95 / max, the share of re-plans that found a path) and writes it, the per-run metrics and a
-figure of seed 0's trajectories to ``benchmarks/results/dynamic.{md,json,png}``.
+figure of seed 0's trajectories to ``benchmarks/results/dynamic.{md,json,png}`` (the JSON keeps the
+trajectories of seed 0 only).
 """
 
 import argparse
@@ -139,8 +140,11 @@ def main(argv=None) -> int:
     (args.out / "dynamic.md").write_text(
         f"`python benchmarks/dynamic.py --seeds {args.seeds} --baseline-seeds {args.baseline_seeds} "
         f"--jobs {args.jobs}`, {time.perf_counter() - t0:.0f} s\n\n{text}\n")
-    (args.out / "dynamic.json").write_text(json.dumps(runs))
     figure(runs, args.scenarios, args.out / "dynamic.png")
+    for run in runs:   # the figure's trajectories are kept; the rest would make the file large
+        if run["seed"] != 0:
+            run.pop("trajectory")
+    (args.out / "dynamic.json").write_text(json.dumps(runs))
     return 0 if all(r["collisions"] == 0 for r in runs) and not any(math.isnan(r["wall_s"]) for r in runs) else 1
 
 

@@ -502,8 +502,8 @@ def simulate(scenario: Scenario, grid_map, config: PlannerConfig | None = None, 
                 plans.append((t, plan))
             elif stale:
                 plan = None
-            if found is None:
-                event(t, f"re-plan ({why}, {replan_ms[-1]:.0f} ms): no path" + ("" if plan is None else ", keeping the plan"))
+            event(t, f"re-plan ({why}, {replan_ms[-1]:.0f} ms): " + (
+                f"{path_length(found):.1f} px" if found is not None else "no path" + ("" if plan is None else ", keeping the plan")))
             last_plan = t
         move = choose_move(position, plan, sensed, grid_map.free, robot, scenario.dt)
         if move.kind != last_kind:
