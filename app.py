@@ -289,11 +289,13 @@ def run(argv, interrupted: list) -> int:
 def prepare_scenario(args, argv: list[str]):
     """A --scenario run's input, checked before Taichi starts: the file, its map, its start and goal
     for the robot's radius, the output files. ``(scenario, grid_map, out, recorder)``."""
+    import os
+    import tempfile
     from pathlib import Path
 
     from mnhs_taichi import load_map
     from mnhs_taichi.config import options
-    from mnhs_taichi.grid import problem_grid
+    from mnhs_taichi.grid import connected, problem_grid
     from mnhs_taichi.recording import SimRecorder
     from mnhs_taichi.scenario import load_scenario
 
@@ -312,9 +314,18 @@ def prepare_scenario(args, argv: list[str]):
     project = Path(__file__).resolve().parent
     scenario = load_scenario(args.scenario)
     grid_map = load_map(scenario.map_path(project / "maps"))
-    problem_grid(grid_map.free, scenario.robot.radius, scenario.start, scenario.goal)
+    free, start, goal = problem_grid(grid_map.free, scenario.robot.radius, scenario.start, scenario.goal)
+    if not connected(free, start, goal):
+        raise BadInput(f"{args.scenario}: start and goal are not connected on the map (robot radius "
+                       f"{scenario.robot.radius:g})")
     if args.metrics is not None:
         checked_file("--metrics", args.metrics, ".json")
+        try:   # the folder must take the temporary file the metrics are written to
+            handle, probe = tempfile.mkstemp(prefix=f".{args.metrics.name}.", suffix=".tmp", dir=args.metrics.parent)
+            os.close(handle)
+            os.unlink(probe)
+        except OSError as error:
+            raise BadInput(f"--metrics {args.metrics}: cannot write in {args.metrics.parent}: {error.strerror}") from None
     out = checked_file("--out", args.out or project / "recordings" / f"{scenario.name}.rrd", ".rrd")
     return scenario, grid_map, out, SimRecorder(out, context={"replan": args.replan})
 

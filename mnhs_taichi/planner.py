@@ -180,10 +180,11 @@ class Planner:
             self.population = ea.repair(self.frame, self.frame.to_frame(on_map))
 
     def suggest(self, *polylines) -> None:
-        """Put free polylines (K, 2) px from the start to the goal into the population in place of its
-        last individuals (never an elite), one each: its turning points, the rest of the waypoints
-        spread along it. A re-planning caller hands in the plan it is driving (and detours of it), so
-        the EA keeps that route while it looks for a better one."""
+        """Put polylines (K, 2) px from the start to the goal into the population in place of its last
+        individuals (never an elite), one each: its turning points, the rest of the waypoints spread
+        along it. They need not be free: they are scored like any individual. A re-planning caller
+        hands in the plan it is driving (and detours of it), so the EA keeps that route while it
+        looks for a better one."""
         polylines = [np.asarray(p, dtype=np.float64).reshape(-1, 2) for p in polylines]
         if any(len(p) < 2 for p in polylines):
             raise ValueError("a suggested path needs at least its two ends")

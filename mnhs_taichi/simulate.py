@@ -5,23 +5,27 @@ tick of ``dt`` s:
 
 1. **Sense.** The obstacles move; the robot senses each one's position and velocity (:func:`sense`).
 2. **Re-plan** when ``REPLAN_EVERY`` s have passed, when the next ``HORIZON`` s of the plan cross an
-   obstacle's *zone* (its shape grown by what it can cover before the next steady re-plan), or when
+   obstacle's *zone* (where it will be before the next steady re-plan if it holds its velocity,
+   :func:`zones`), or when
    the robot has left its plan (it stepped aside). The occupancy grid is rebuilt (:class:`Occupancy`):
    the static map, grown by the robot radius once at the start, and each zone drawn in analytically,
-   already grown, in a window around it; the robot's own surroundings are left to the controller.
+   already grown, in a window around it, with the kernel's clearance field updated there as a lower
+   bound; the robot's own surroundings are left to the controller.
    How the robot re-plans is the ``replanner``:
 
    - ``"warm"`` (ours): the same :class:`~mnhs_taichi.planner.Planner` all run long. It keeps its
-     population, ``move_start`` to the robot, ``update_map`` with the grid, gets the plan being
-     driven back as an individual (``suggest``), and runs ``WARM_GENERATIONS`` more generations; no
+     population, ``update_map`` with the grids and the robot as its start, gets the plan being
+     driven and its :func:`detours` back as individuals (``suggest``), and runs
+     ``WARM_GENERATIONS`` more generations; no
      seed search, no refinement. When nothing it finds holds, the robot keeps its plan. After
      ``RESEED_AFTER`` such re-plans in a row (four times as many while it still has a plan to drive),
      one searches for a seed path as a new run would.
    - ``"scratch"``: a new Planner at every re-plan, seeded and refined, as for a new problem.
    - ``"grid"``: 8-connected grid A* (MNHS, alpha = 1) from the robot's cell (the repeated-A* baseline).
 
-   Every plan is checked exactly against the static map and the zones with the robot radius before
-   the robot takes it.
+   Every plan a re-planner returns has passed the exact check against the static map and the zones
+   with the robot radius. A robot that stepped aside and finds no new plan rejoins its old route
+   when the segment back to it keeps clear of the static map (the controller sees to the obstacles).
 3. **Drive** (:func:`choose_move`). The controller tries, in this order: drive the plan at top speed,
    at half speed, wait, and step aside in one of ``HEADINGS`` directions. A move is *allowed* only if,
    over the tick, the robot disc stays clear of the static map (exact) and of every obstacle wherever
@@ -70,7 +74,7 @@ REPLANNERS = ("warm", "scratch", "grid")
 class Sensed:
     """The obstacles as sensed at one moment, one row each: every shape is a rounded box, a core box
     of half size ``half`` (0 for a disc) grown by ``rho`` (a disc's radius, 0 for a box), with its
-    ``centre``, ``velocity`` and top ``speed``."""
+    ``centre``, ``velocity`` and ``speed`` (constant along its route)."""
 
     centre: np.ndarray
     velocity: np.ndarray

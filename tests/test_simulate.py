@@ -280,10 +280,16 @@ def test_the_command_writes_the_metrics_and_a_recording_on_sim_time(crossing, tm
     (["--scenario", "{dir}/crossing.toml", "--population", "10"], "--population: not used with --scenario"),
     (["--scenario", "{dir}/crossing.toml", "--metrics", "{dir}/m.txt"], "must end in .json"),
     (["--scenario", "{dir}/wall.toml"], "start (10,2) is inside an obstacle"),
+    (["--scenario", "{dir}/split.toml"], "start and goal are not connected"),
+    (["--scenario", "{dir}/crossing.toml", "--metrics", "/sys/m.json"], "cannot write in /sys"),
     (["--metrics", "m.json"], "--metrics needs --scenario"),
 ])
 def test_bad_scenario_runs_are_one_line_exit_2(crossing, args, says):
     (crossing / "wall.toml").write_text(CROSSING.format(map="corridor.png").replace("start = [10, 50]",
                                                                                    "start = [10, 2]"))
+    image = np.full((100, 200), 255, np.uint8)
+    image[:, 98:102] = 0   # a wall across the whole map
+    cv2.imwrite(str(crossing / "split.png"), image)
+    (crossing / "split.toml").write_text(CROSSING.format(map="split.png"))
     done = run_app(*[a.format(dir=crossing) for a in args])
     assert done.returncode == 2 and done.stderr.count("\n") == 1 and says in done.stderr, done.stderr
