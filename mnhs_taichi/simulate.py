@@ -110,9 +110,9 @@ def zones(sensed: Sensed, horizon: float) -> Sensed:
         for f in np.linspace(0.0, 1.0, count) if count > 1 else [0.0]:
             rows.append((sensed.centre[k] + f * sweep, sensed.half[k],
                          sensed.rho[k] + MARGIN + (length / (count - 1) / 2.0 if count > 1 else 0.0), sensed.speed[k]))
-    centre, half, rho, speed = (np.array([r[i] for r in rows]).reshape(len(rows), -1) for i in range(4))
-    return Sensed(centre=centre.reshape(-1, 2), velocity=np.zeros((len(rows), 2)), half=half.reshape(-1, 2),
-                  rho=rho.ravel(), speed=speed.ravel())
+    return Sensed(centre=np.array([r[0] for r in rows]).reshape(-1, 2), velocity=np.zeros((len(rows), 2)),
+                  half=np.array([r[1] for r in rows]).reshape(-1, 2), rho=np.array([r[2] for r in rows], dtype=float),
+                  speed=np.array([r[3] for r in rows], dtype=float))
 
 
 def first_contact_with(sensed: Sensed, pieces, radius: float, grow=0.0, still: bool = False) -> float:

@@ -254,6 +254,22 @@ def test_a_short_simulation_reaches_the_goal_without_contact(taichi_cpu, crossin
     assert np.array_equal(again.trajectory, result.trajectory)
 
 
+def test_with_no_obstacles_the_robot_drives_the_straight_line_at_top_speed(taichi_cpu, crossing):
+    from mnhs_taichi.maps import load_map
+    from mnhs_taichi.scenario import load_scenario
+    from mnhs_taichi.simulate import simulate
+
+    assert len(zones(sense([], 0.0), 0.25)) == 0
+    (crossing / "empty.toml").write_text(CROSSING.format(map="corridor.png").split("[[obstacles]]")[0])
+    scenario = load_scenario(crossing / "empty.toml")
+    result = simulate(scenario, load_map(scenario.map_path()))
+    metrics = result.metrics()
+    # 179 px at 2.5 px a tick: the goal in the 72nd tick, on the straight line all the way.
+    assert metrics["reached"] and metrics["collisions"] == 0
+    assert metrics["time_to_goal"] == pytest.approx(math.ceil(179 / 2.5) * 0.05)
+    assert np.allclose(result.trajectory[:, 2], 50.5) and metrics["distance"] == pytest.approx(179.0)
+
+
 @pytest.mark.slow
 def test_the_command_writes_the_metrics_and_a_recording_on_sim_time(crossing, tmp_path):
     out, metrics_file = tmp_path / "run.rrd", tmp_path / "run.json"
