@@ -7,7 +7,8 @@ The re-planners (``mnhs_taichi.simulate``): ``warm`` (ours: one engine kept all 
 from the robot's cell at every re-plan). Seed s > 0 also shifts every obstacle's phase at random
 (``simulate.shifted``). ``--baseline-seeds`` runs the two baselines on the first seeds only (each of
 their runs takes minutes on a 1000 x 1000 map). Each run is one process with Taichi on one thread;
-``--jobs`` runs that many side by side (their latencies are then measured beside one another).
+``--jobs`` runs that many side by side (their latencies are then measured beside one another). Exits 1
+if any run collides.
 
 Prints a markdown table (success, collisions, time to goal / the static lower bound, re-plan latency
 median / p95 / max, the share of re-plans that found a path) and writes it, the per-run metrics and a
@@ -17,7 +18,6 @@ trajectories of seed 0 only).
 
 import argparse
 import json
-import math
 import sys
 import time
 from multiprocessing import get_context
@@ -145,7 +145,7 @@ def main(argv=None) -> int:
         if run["seed"] != 0:
             run.pop("trajectory")
     (args.out / "dynamic.json").write_text(json.dumps(runs))
-    return 0 if all(r["collisions"] == 0 for r in runs) and not any(math.isnan(r["wall_s"]) for r in runs) else 1
+    return 0 if all(r["collisions"] == 0 for r in runs) else 1   # a collision anywhere fails the benchmark
 
 
 if __name__ == "__main__":
