@@ -333,8 +333,6 @@ def prepare_scenario(args, argv: list[str]):
 def run_scenario(args, scenario, grid_map, out, recorder, interrupted: list) -> int:
     """Drive the scenario into the recording, write the metrics, say how it went."""
     import json
-    import os
-    import tempfile
 
     try:
         import mnhs_taichi
@@ -350,11 +348,10 @@ def run_scenario(args, scenario, grid_map, out, recorder, interrupted: list) -> 
         recorder.abort()
         raise
     metrics = result.metrics()
-    if args.metrics is not None:   # written whole, then moved into place
-        handle, tmp = tempfile.mkstemp(prefix=f".{args.metrics.name}.", suffix=".tmp", dir=args.metrics.parent)
-        with os.fdopen(handle, "w") as f:
-            json.dump(metrics, f)
-        os.replace(tmp, args.metrics)
+    if args.metrics is not None:
+        from mnhs_taichi.files import write_atomic
+
+        write_atomic(args.metrics, json.dumps(metrics))
     if not args.quiet:
         latency = {k: "-" if v is None else f"{v:.1f}" for k, v in metrics["replan_ms"].items()}
         outcome = (f"reached the goal in {metrics['time_to_goal']:.2f} s" if result.reached

@@ -13,11 +13,11 @@ import csv
 import io
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from mnhs_taichi.files import write_atomic
 
 SUFFIXES = (".json", ".csv", ".yaml", ".yml")
 
@@ -83,12 +83,4 @@ def write(path: str | Path, result, grid_map) -> Path:
     check_target(path, grid_map.has_scale)
     suffix = path.suffix.lower()
     text = {".json": as_json, ".csv": as_csv}.get(suffix, as_nav_path)(result, grid_map)
-    handle, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(handle, "w") as out:
-            out.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_atomic(path, text)

@@ -8,11 +8,10 @@ of its own (family ``custom``, the planner's default start and goal).
 
 import hashlib
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from mnhs_taichi.files import write_atomic
 from mnhs_taichi.maps import GridMap, load_map
 
 MAPS = Path(__file__).resolve().parents[2] / "maps"
@@ -131,8 +130,5 @@ def optima(problems: list[Problem], cache: Path, maps: Maps, progress=None) -> d
         if progress is not None:
             progress(problem)
     cache.parent.mkdir(parents=True, exist_ok=True)
-    fd, temp = tempfile.mkstemp(dir=cache.parent, prefix=cache.name, suffix=".tmp")
-    with os.fdopen(fd, "w") as out:
-        json.dump(known, out, indent=1, sort_keys=True)
-    os.replace(temp, cache)
+    write_atomic(cache, json.dumps(known, indent=1, sort_keys=True))
     return found

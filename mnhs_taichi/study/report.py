@@ -19,12 +19,11 @@ then renamed into place, so a reader never sees half a file.
 import csv
 import io
 import math
-import os
-import tempfile
 from pathlib import Path
 
 from optuna.trial import TrialState
 
+from mnhs_taichi.files import write_atomic
 from mnhs_taichi.study import space
 from mnhs_taichi.study.runner import families, mean
 
@@ -84,7 +83,7 @@ def write(study, out: Path, grid: bool) -> dict:
     if not trials:
         return {}
     names = family_names(trials)
-    _write(out / "trials.csv", _csv(
+    write_atomic(out / "trials.csv", _csv(
         ["trial", *space.PARAMS, "paper", "quality", "time_s"]
         + [f"{f}_{k}" for f in names for k in FAMILY_KEYS],
         [[r["trial"], *(r[p] for p in space.PARAMS), r["paper"], r["families"][ALL]["ratio"],
@@ -92,7 +91,7 @@ def write(study, out: Path, grid: bool) -> dict:
          + [r["families"][f][k] for f in names for k in FAMILY_KEYS]
          for r in trials]))
     run_keys = ["family", "problem", "seed", "found", "length", "optimum", "ratio", "ea_ratio", "fallback", "time_s"]
-    _write(out / "runs.csv", _csv(["trial", *space.PARAMS, *run_keys],
+    write_atomic(out / "runs.csv", _csv(["trial", *space.PARAMS, *run_keys],
                                   [[r["trial"], *(r[p] for p in space.PARAMS), *(run[k] for k in run_keys)]
                                    for r in trials for run in r["runs"]]))
     front_rows, summary = [], {}
@@ -104,9 +103,9 @@ def write(study, out: Path, grid: bool) -> dict:
         chosen = recommend(trials, family)
         summary[family] = {"paper": paper, "recommended": chosen,
                            "beats": paper is not None and beats(chosen, paper, family)}
-    _write(out / "pareto.csv", _csv(["family", "trial", *space.PARAMS, "ratio", "time_s"], front_rows))
+    write_atomic(out / "pareto.csv", _csv(["family", "trial", *space.PARAMS, "ratio", "time_s"], front_rows))
     _plots(out, trials, names, grid)
-    _write(out / "summary.md", _markdown(study.study_name, trials, names, summary, grid))
+    write_atomic(out / "summary.md", _markdown(study.study_name, trials, names, summary, grid))
     return summary
 
 
@@ -128,15 +127,6 @@ def _csv(header: list[str], body) -> str:
     return buffer.getvalue()
 
 
-def _write(path: Path, content: str | bytes) -> None:
-    fd, temp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as stream:
-            stream.write(content.encode() if isinstance(content, str) else content)
-        os.replace(temp, path)
-    except BaseException:
-        Path(temp).unlink(missing_ok=True)
-        raise
 
 
 def cells(trials: list[dict], family: str, key: str, grid: bool) -> tuple[list[int], list[str], list[list[float]]]:
@@ -207,7 +197,7 @@ def _save(figure, path: Path) -> None:
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=110)
     plt.close(figure)
-    _write(path, buffer.getvalue())
+    write_atomic(path, buffer.getvalue())
 
 
 def setting(row: dict) -> str:
