@@ -352,23 +352,21 @@ def detours(plan: np.ndarray, zone: Sensed, radius: float, most: int = DETOURS) 
     each, the plan with four waypoints added where it crosses, two on either side of the zone, so
     that MNHS on the individual's graph can take whichever side is free."""
     out = []
-    sensed = zone
-    for k in np.argsort(np.hypot(*(sensed.centre - plan[0]).T)):
+    a, d = plan[:-1], np.diff(plan, axis=0)
+    length2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-12)
+    for k in np.argsort(np.hypot(*(zone.centre - plan[0]).T)):
         if len(out) == most:
             break
-        reach = sensed.rho[k] + radius + float(np.hypot(*sensed.half[k])) + 2.0
-        a, b = plan[:-1], plan[1:]
-        d = b - a
-        length2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-12)
-        t = np.clip(np.einsum("ij,ij->i", sensed.centre[k] - a, d) / length2, 0.0, 1.0)
+        reach = zone.rho[k] + radius + float(np.hypot(*zone.half[k])) + 2.0
+        t = np.clip(np.einsum("ij,ij->i", zone.centre[k] - a, d) / length2, 0.0, 1.0)
         nearest = a + t[:, None] * d
-        gap = np.hypot(*(nearest - sensed.centre[k]).T)
+        gap = np.hypot(*(nearest - zone.centre[k]).T)
         i = int(np.argmin(gap))
         if gap[i] >= reach:
             continue
         along_piece = d[i] / math.sqrt(length2[i])
         normal = np.array([-along_piece[1], along_piece[0]])
-        sides = [sensed.centre[k] + side * reach * normal + step * reach * along_piece
+        sides = [zone.centre[k] + side * reach * normal + step * reach * along_piece
                  for side in (1.0, -1.0) for step in (-1.0, 1.0)]
         out.append(np.vstack([plan[:i + 1], sides, plan[i + 1:]]))
     return out
