@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from cli import run_app
 from rrd import read_recording
+from test_scenario import _gap
 
 from mnhs_taichi import PlannerConfig
 from mnhs_taichi.collision import map_contact, obstacle_contact
@@ -219,12 +220,9 @@ def dense_gap(trajectory, scenario) -> float:
         s = np.linspace(0.0, 1.0, 200)
         robot = np.stack([ax + s * (bx - ax), ay + s * (by - ay)], axis=1)
         for ob in scenario.obstacles:
-            centre = ob.position(t0 + s * (t1 - t0))
-            if ob.shape == "disc":
-                gap = np.hypot(*(robot - centre).T) - ob.radius
-            else:
-                gap = np.hypot(*np.maximum(np.abs(robot - centre) - np.asarray(ob.size) / 2, 0.0).T)
-            least = min(least, float(gap.min()) - scenario.robot.radius)
+            size = ob.radius if ob.shape == "disc" else ob.size
+            gap = _gap(ob.shape, ob.position(t0 + s * (t1 - t0)), size, scenario.robot.radius, robot)
+            least = min(least, float(gap.min()))
     return least
 
 
