@@ -46,7 +46,9 @@ class PlannerConfig:
     seed_fraction: float = _param(0.2, "share of the first population seeded from a coarse-grid path "
                                        "(0: the paper's random start)")
     grow_beta: bool = _param(True, "let beta grow to fit the seed path's waypoints")
-    beta_max: int = _param(64, "the most waypoints beta may grow to")
+    beta_max: int = _param(64, "the most waypoints beta may grow to in one graph per individual")
+    legs: bool = _param(True, "evolve a route that needs more waypoints than beta leg by leg (legs.py), "
+                              "so any route is held; False: one graph per individual, beta grown up to beta_max")
     refine: bool = _param(True, "pull the final path taut with exact checks")
 
     def __post_init__(self):
@@ -97,7 +99,7 @@ def validate_config(values: dict) -> list[str]:
     radius = number("radius")
     if radius is None or not 0.0 <= radius < math.inf:
         out.append(f"radius must be a finite number >= 0, got {values['radius']!r}")
-    for name in ("monotone", "grow_beta", "refine"):
+    for name in ("monotone", "grow_beta", "refine", "legs"):
         boolean(name)
     choice("stop", STOPS)
     choice("planner", PLANNERS)

@@ -99,7 +99,8 @@ class PlanResult:
 
     ``ea_length``: the EA's own best path before refinement (nan when it had none);
     ``expanded``: cells the grid planner expanded (0 for the EA); ``notes``: what the planner did
-    beyond the paper (a grown beta, a fallback), one line each.
+    beyond the paper (a grown beta, legs, a fallback), one line each. ``legs``: the leg-wise EA's
+    individuals per leg when it held the route (``legs.py``), else 0.
     """
 
     path: np.ndarray
@@ -116,6 +117,7 @@ class PlanResult:
     ea_length: float = math.nan
     expanded: int = 0
     notes: list[str] = field(default_factory=list)
+    legs: int = 0
 
     def to_world(self, resolution: float, origin, height: int) -> np.ndarray:
         """``path`` in metres in a ROS map frame: ``resolution`` m/px, ``origin`` (x, y) m of the image's

@@ -80,10 +80,8 @@ def final_path(sight: Sight, ea_paths, fallbacks: list[np.ndarray], tighten: boo
     for path in ([] if ea_path is None else [ea_path]) + [f for f in fallbacks if passes(f)]:
         if tighten:
             t0 = time.perf_counter()
-            path = refine(sight, path)
+            path = refine(sight, path, accept=accept)   # a path ``accept`` has passed, at worst the input
             timings["refine"] = timings.get("refine", 0.0) + time.perf_counter() - t0
-            if not accept(path):
-                raise AssertionError("refine() returned a path that fails the float64 check")
         if best is None or path_length(path) < path_length(best):
             best = path
     return best, ea_length

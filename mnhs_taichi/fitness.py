@@ -12,7 +12,7 @@ the goal (the shortest distance between the two sets, px): a smaller gap is clos
 import numpy as np
 
 from mnhs_taichi import ea
-from mnhs_taichi.mnhs import mnhs_graph
+from mnhs_taichi.mnhs_batch import gaps, mnhs_batch
 
 _MEMO_LIMIT = 20_000
 
@@ -53,32 +53,30 @@ class Scorer:
         self.memo.clear()
 
     def __call__(self, weights: np.ndarray, points: np.ndarray) -> tuple[float, np.ndarray, float]:
-        # On one map the graph is a function of the points, so they are an exact (and small) key.
-        key = points.tobytes()
-        hit = self.memo.get(key)
-        if hit is None:
-            goal = len(weights) - 1
-            found = mnhs_graph(weights, points, 0, goal, alpha=self.alpha, stop=self.stop)
-            gap = 0.0
-            if not found.found:
-                back = mnhs_graph(weights.T, points, goal, 0, alpha=self.alpha, stop=self.stop)
-                near, far = points[found.order].astype(np.float64), points[back.order].astype(np.float64)
-                gap = float(np.min(np.hypot(*(near[:, None] - far[None]).transpose(2, 0, 1))))
-            hit = (found.cost, found.path, gap)
-            if len(self.memo) > _MEMO_LIMIT:
-                self.memo.clear()
-            self.memo[key] = hit
-        return hit
+        """One graph (N, N) with its points (N, 2): (length, vertex path, gap)."""
+        lengths, paths, gaps_out = self.population(weights[None], points[None])
+        return float(lengths[0]), paths[0], float(gaps_out[0])
 
     def population(self, weights: np.ndarray, points: np.ndarray):
-        """Every individual: lengths (P,) px (inf if infeasible), vertex paths, gaps (P,) px."""
+        """Every individual: lengths (P,) px (inf if infeasible), vertex paths, gaps (P,) px. The
+        graphs not in the memo are searched together (``mnhs_batch``: the same search, one numpy
+        step for all of them)."""
         count = len(points)
-        lengths, gaps = np.full(count, np.inf), np.zeros(count)
+        keys = [points[p].tobytes() for p in range(count)]
+        if len(self.memo) + count > _MEMO_LIMIT:
+            self.memo.clear()
+        missing = list({key: p for p, key in reversed(list(enumerate(keys))) if key not in self.memo}.values())
+        if missing:
+            found = mnhs_batch(weights[missing], points[missing], 0, weights.shape[1] - 1, self.alpha, self.stop)
+            gap = gaps(weights[missing], points[missing], found)
+            for k, p in enumerate(missing):
+                self.memo[keys[p]] = (float(found.cost[k]), found.path(k), float(gap[k]))
+        lengths, gaps_out = np.full(count, np.inf), np.zeros(count)
         paths = []
-        for p in range(count):
-            lengths[p], path, gaps[p] = self(weights[p], points[p])
+        for p, key in enumerate(keys):
+            lengths[p], path, gaps_out[p] = self.memo[key]
             paths.append(path)
-        return lengths, paths, gaps
+        return lengths, paths, gaps_out
 
 
 def ranking(lengths: np.ndarray, gaps: np.ndarray) -> np.ndarray:

@@ -120,13 +120,18 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
     """MNHS on the occupancy grid ``free`` (H, W) bool from cell ``start`` to ``goal`` (x, y).
 
     Moves cost 1 (straight) and sqrt(2) (diagonal, only when both orthogonal neighbours are free).
+    ``connectivity=16`` adds the moves (2, 1) and (1, 2), cost sqrt(5), each needing the two cells
+    its segment crosses free (one neuron only: the coarse seed search, whose lengths it brings
+    within 2.7 % of Euclidean instead of 8.2 %).
     ``heuristic="euclidean"`` is admissible; ``"squared"`` (the paper's maze example) is not.
     ``.path`` and ``.order`` are (K, 2) int cells (x, y); the cost is in cells. ``interrupt``: polled
     every 1024 steps, :class:`SearchInterrupted` when it returns True.
     """
     _check(alpha, stop)
-    if connectivity not in (4, 8):
-        raise ValueError(f"connectivity must be 4 or 8, got {connectivity!r}")
+    if connectivity not in (4, 8, 16):
+        raise ValueError(f"connectivity must be 4, 8 or 16, got {connectivity!r}")
+    if connectivity == 16 and (alpha != 1 or not SPECIALISED_A_STAR):
+        raise ValueError("connectivity 16 is for one neuron (alpha = 1) only")
     if heuristic not in HEURISTICS:
         raise ValueError(f"heuristic must be one of {HEURISTICS}, got {heuristic!r}")
     free = np.asarray(free, dtype=bool)
@@ -134,12 +139,19 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
     for role, (x, y) in (("start", start), ("goal", goal)):
         if not (0 <= x < width and 0 <= y < height) or not free[y, x]:
             raise ValueError(f"{role} ({x},{y}) is not a free cell of the {width}x{height} grid")
-    stride = width + 2
-    cells = bytes(np.pad(free, 1, constant_values=False).astype(np.uint8).ravel())
+    pad = 2 if connectivity == 16 else 1   # a border of blocked cells as deep as the longest move
+    stride = width + 2 * pad
+    cells = bytes(np.pad(free, pad, constant_values=False).astype(np.uint8).ravel())
     straight = (1, -1, stride, -stride)
     diagonal = tuple((dy * stride + dx, dx, dy * stride) for dx in (1, -1) for dy in (1, -1))
     if connectivity == 4:
         diagonal = ()
+    # (2, 1) crosses the cells (1, 0) and (1, 1) on its way; (1, 2) the cells (0, 1) and (1, 1).
+    knight = ()
+    if connectivity == 16:
+        knight = tuple(move for sx in (1, -1) for sy in (1, -1) for move in (
+            (sy * stride + 2 * sx, sx, sy * stride + sx),          # (2, 1): cells (1, 0) and (1, 1)
+            (2 * sy * stride + sx, sy * stride, sy * stride + sx)))  # (1, 2): cells (0, 1) and (1, 1)
 
     def expand(node: int) -> list[tuple[int, float]]:
         moves = [(node + o, 1.0) for o in straight if cells[node + o]]
@@ -148,7 +160,7 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
                 moves.append((node + o, SQRT2))
         return moves
 
-    goal_x, goal_y = goal[0] + 1, goal[1] + 1
+    goal_x, goal_y = goal[0] + pad, goal[1] + pad
     if heuristic == "euclidean":
         def h(node: int) -> float:
             return math.hypot(node % stride - goal_x, node // stride - goal_y)
@@ -157,16 +169,16 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
             dx, dy = node % stride - goal_x, node // stride - goal_y
             return float(dx * dx + dy * dy)
 
-    source = (start[1] + 1) * stride + start[0] + 1
+    source = (start[1] + pad) * stride + start[0] + pad
     target = goal_y * stride + goal_x
     if alpha == 1 and SPECIALISED_A_STAR:   # A*: the specialised loop, the same expansions in the same order
-        found = _search_grid_one(cells, source, target, straight, diagonal, h, record, interrupt)
+        found = _search_grid_one(cells, source, target, straight, diagonal, h, record, interrupt, knight)
     else:
         found = _search(source, target, len(cells), expand, h, alpha, stop, record, interrupt)
 
     def to_cells(nodes) -> np.ndarray:
         nodes = np.asarray(nodes, dtype=np.int64)
-        return np.stack([nodes % stride - 1, nodes // stride - 1], axis=1).reshape(-1, 2)
+        return np.stack([nodes % stride - pad, nodes // stride - pad], axis=1).reshape(-1, 2)
 
     trace = None
     if found.trace is not None:

@@ -140,14 +140,16 @@ def _search(source: int, target: int, size: int, expand: Callable[[int], Iterabl
 
 def _search_grid_one(cells: bytes, source: int, target: int, straight: tuple, diagonal: tuple,
                      heuristic: Callable[[int], float], record: bool,
-                     interrupt: Callable[[], bool] | None = None) -> _Search:
+                     interrupt: Callable[[], bool] | None = None, knight: tuple = ()) -> _Search:
     """:func:`_search` with one neuron (A*) specialised for a padded grid ``cells`` (1 = free): a
     binary heap with lazy deletion instead of the sorted list, the moves inlined. Entries are
     ``(f, -g, seq, node)``, the same order as :func:`_search`'s, so it expands the same nodes in the
     same order and returns the same path. ``straight``: offsets; ``diagonal``: (offset, x-side
-    offset, y-side offset), a diagonal move needing both sides free."""
+    offset, y-side offset), a diagonal move needing both sides free; ``knight``: the same for the
+    moves (2, 1) and (1, 2), the sides being the two cells the move's segment crosses."""
     push, pop = heapq.heappush, heapq.heappop
-    moves = [(offset, 0, 0, 1.0) for offset in straight] + [(o, x, y, math.sqrt(2.0)) for o, x, y in diagonal]
+    moves = ([(offset, 0, 0, 1.0) for offset in straight] + [(o, x, y, math.sqrt(2.0)) for o, x, y in diagonal]
+             + [(o, x, y, math.sqrt(5.0)) for o, x, y in knight])
     size = len(cells)
     g = [math.inf] * size
     parent = [-1] * size

@@ -5,8 +5,10 @@ The caller owns the loop (as with pymoo's ``next()`` or Optuna's ask/tell): it s
 planner between steps (:meth:`Planner.update_map`, :meth:`Planner.move_start`) and asks for the
 :meth:`Planner.result` whenever it likes. Beyond the paper, each switchable in
 :class:`~mnhs_taichi.config.PlannerConfig`: part of the first population is seeded from a coarse-grid
-path and ``beta`` grows to fit it (``seeding.py``); the reported path is pulled taut (``refine.py``)
-and has always passed the float64 reference. The engine never imports Rerun: observers get events.
+path (``seeding.py``); a route that needs more than ``beta`` waypoints is evolved leg by leg
+(``legs.py``), or with ``legs=False`` ``beta`` grows to fit it; the reported path is pulled taut
+(``refine.py``) and has always passed the float64 reference. The engine never imports Rerun:
+observers get events.
 """
 
 import math
@@ -14,7 +16,7 @@ import time
 
 import numpy as np
 
-from mnhs_taichi import ea, seeding
+from mnhs_taichi import ea, legs, seeding
 from mnhs_taichi.config import PlannerConfig, make_rng
 from mnhs_taichi.errors import EndpointError
 from mnhs_taichi.events import GenerationRecord, PlanResult, PlanStatus, Problem, Snapshot, notify
@@ -72,6 +74,8 @@ class Planner:
         self._pool = PathPool()
         self._result: PlanResult | None = None
         self._scorer = Scorer(config.alpha, config.stop)
+        self._legs: legs.Legs | None = None   # a long route's leg-wise EA (legs.py), else one graph each
+        self._restart_legs = False
 
     @property
     def done(self) -> bool:
@@ -85,6 +89,15 @@ class Planner:
         self._setup()
         if self.status is not None:
             return None
+        if self._restart_legs:
+            self._restart_legs = False
+            if self._seed_path() is None:
+                self.status = PlanStatus.NO_PATH if self.status is None else self.status
+                self.notes.append("no seed path on the new grid for the long route")
+                return None
+            self._start_legs(len(self._fallback) - 2, self.generations - self.generation)
+        if self._legs is not None:
+            return self._leg_step()
         config = self.config
         t0 = time.perf_counter()
         points = graph_points(self.population, self.frame, self.source, self.target)
@@ -114,6 +127,26 @@ class Planner:
         self._result = None
         best_path = self._exact_path(points[best], paths[best]) if feasible[best] else None
         snap = Snapshot.of(record, points, weights[best], best_path, best)
+        notify(self.observer, "on_generation", snap)
+        return snap
+
+    def _leg_step(self) -> Snapshot:
+        found = self._legs.step(self.sight, self.config.alpha, self.config.stop, time.perf_counter)
+        lengths = found.lengths
+        feasible = np.isfinite(lengths)
+        seconds = found.seconds
+        record = GenerationRecord(
+            self.generation, found.best_length, float(lengths[feasible].mean()) if feasible.any() else math.nan,
+            float(feasible.mean()), *seconds)
+        self.history.append(record)
+        for stage, spent in zip(("kernel", "mnhs", "ea"), seconds):
+            self.timings[stage] += spent
+        self._pool.add(lambda _: found.best_path, np.array([found.best_length]), np.array([0]))
+        self.generation += 1
+        self._result = None
+        snap = Snapshot(generation=record.generation, waypoints=found.points[:, 1:-1],
+                        best_waypoints=found.points[0, 1:-1], best_edges=found.best_edges,
+                        best_path=found.best_path, record=record)
         notify(self.observer, "on_generation", snap)
         return snap
 
@@ -189,6 +222,9 @@ class Planner:
         if any(len(p) < 2 for p in polylines):
             raise ValueError("a suggested path needs at least its two ends")
         self._setup()
+        if self._legs is not None:
+            raise RuntimeError("suggest() needs one graph per individual; this route is evolved leg by leg "
+                               "(PlannerConfig(legs=False) turns that off)")
         room = self.config.population - self.config.elite
         if self.status is not None or not polylines or room <= 0:
             return
@@ -206,6 +242,10 @@ class Planner:
         self._pool.clear()
         self._scorer.forget()
         self._fallback, self._fallback_stale = None, reseed
+        if self._legs is not None:
+            # A long route starts again from a seed path on the new grid or start, at the next step.
+            self._legs, self._fallback_stale = None, True
+            self._restart_legs = True
         self._result = None
 
     def result(self, refine: bool | None = None) -> PlanResult:
@@ -217,11 +257,15 @@ class Planner:
         t_begin = time.perf_counter()
         timings = dict(self.timings)
         fallbacks = [self._fallback] if not self._fallback_stale and self._fallback is not None else []
+        if self._legs is not None and self._pool.kept:
+            fallbacks = []   # the leg-wise EA's best route is never longer than the seed path
         # An interrupted run reports what it has at once, unrefined.
         tighten = (self.config.refine if refine is None else refine) and self.status is not PlanStatus.INTERRUPTED
         notify(self.observer, "on_stage", "refine", True)
         path, ea_length = final_path(self.sight, self._pool.candidates(), fallbacks, tighten, timings,
                                      self._accept) if self.sight is not None else (None, math.nan)
+        if path is None and self._legs is not None and self._fallback is not None and not self._fallback_stale:
+            path, _ = final_path(self.sight, [], [self._fallback], tighten, timings, self._accept)
         if path is None and self._fallback_stale and self.status is None:
             # The grid changed or the start moved since the seed path was made, and no EA path holds.
             fallback = self._seed_path()
@@ -240,7 +284,7 @@ class Planner:
             path=path if found else np.zeros((0, 2)), length=path_length(path) if found else math.inf,
             feasible=found, status=status, history=list(self.history), start=self.start, goal=self.goal,
             beta=self.beta, timings=timings, seed=self.seed, config=self.config, ea_length=ea_length,
-            notes=notes)
+            notes=notes, legs=0 if self._legs is None else self._legs.size)
         if refine is None:
             self._result = result
         notify(self.observer, "on_finish", result)
@@ -273,13 +317,27 @@ class Planner:
             self.status = PlanStatus.NO_PATH
             self.notes.append(NOT_CONNECTED)
         elif config.seed_fraction > 0 and self._seed_path() is not None:
-            self.beta, note = seeding.grown_beta(config, len(self._fallback) - 2)
-            self.notes.extend([note] if note else [])
+            turns = len(self._fallback) - 2
+            if legs.needs_legs(config, turns):
+                self.generations = legs.leg_generations(config)
+                self._start_legs(turns, self.generations)
+            else:
+                self.beta, note = seeding.grown_beta(config, turns)
+                self.notes.extend([note] if note else [])
         seed = self._fallback if self.status is None else None
         self.population = seeding.first_population(self.frame, config, self.beta, seed, self.rng)
         notify(self.observer, "on_start", Problem(
             self.free, self.base_free, self.start, self.goal, self.source, self.target, config, self.seed,
             self.beta, self.map.name, self.map.unknown, self.map.resolution, self.map.origin))
+
+    def _start_legs(self, turns: int, generations: int) -> None:
+        """Evolve the seed path's route leg by leg (``legs.py``) for ``generations``, with ``beta``
+        grown to fit it."""
+        self.beta = max(self.config.beta, int(math.ceil(seeding.GROWTH * turns)))
+        self._legs = legs.Legs(self._fallback, self.beta, self.free, self.config,
+                               self.rng, generations)
+        self.notes.append(f"the route needs {turns} waypoints: beta = {self.beta}, evolved in legs of "
+                          f"{legs.LEG} waypoints by {self._legs.size} individuals for {generations} generations")
 
     def _accept(self, path: np.ndarray) -> bool:
         """The float64 check of a path to report: line of sight on the grown grid and, with a robot

@@ -22,7 +22,10 @@ import numpy as np
 from mnhs_taichi.geometry import path_length, segment_blocked
 from mnhs_taichi.sight import Sight
 
-CORNER_OFFSET = 2e-3
+# px off the corner. Small, since a maze path bends at a thousand corners and each costs up to
+# 2 x this (2e-3 left maze512-1-0 at 1.0009 x the optimum, 1e-4 at 1.00005); not smaller, since the
+# float32 kernel that proposes the moves must still see them free (1e-5: it refuses many; measured).
+CORNER_OFFSET = 1e-4
 _STEPS = 48
 _CORNER_RADIUS = 3
 _ROUNDS = 12
@@ -145,12 +148,18 @@ def _snap_all(sight: Sight, path: np.ndarray, inner: np.ndarray) -> None:
             path[i] = moved
 
 
-def refine(sight: Sight, path: np.ndarray, rounds: int = _ROUNDS) -> np.ndarray:
+def refine(sight: Sight, path: np.ndarray, rounds: int = _ROUNDS, accept=None) -> np.ndarray:
     """A taut version of the free polyline ``path`` (K, 2) px on ``sight.free``: same ends, never
-    longer, still free by the float64 reference."""
+    longer, still free by the float64 reference.
+
+    Corner cuts take the pieces of a free segment to be free. Where a segment grazes an obstacle
+    corner to within rounding, a piece can fail the float64 check although the segment passed; so
+    with ``accept`` (the caller's float64 check of a whole path) the latest round whose result it
+    accepts is returned, and the input path if none is."""
     path = np.asarray(path, dtype=np.float64)
     if len(path) <= 2:
         return path
+    rounds_done = [path]
     path = shortcut(sight, path)
     for _ in range(rounds):
         before = path_length(path)
@@ -161,7 +170,9 @@ def refine(sight: Sight, path: np.ndarray, rounds: int = _ROUNDS) -> np.ndarray:
                 _slide_all(sight, path, inner)
                 _snap_all(sight, path, inner)
         path = shortcut(sight, path)
+        rounds_done.append(path.copy())
         if before - path_length(path) < _TOLERANCE * max(before, 1.0):
             break
-    return path
-
+    if accept is None:
+        return path
+    return next((done for done in reversed(rounds_done) if accept(done)), rounds_done[0])

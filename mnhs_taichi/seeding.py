@@ -2,13 +2,15 @@
 
 Five random points almost never connect start and goal through a maze, and the paper's EA has
 nothing to climb while no individual is feasible. So before the EA starts, grid MNHS (the same
-search as on an individual's graph) runs on a coarse copy of the map: a coarse cell of ``k x k`` px
-is free only when all its pixels are, so every coarse move is a free segment on the real map. The
-coarse path is then string-pulled (``refine.shortcut``: each waypoint joined to the farthest later
-one in line of sight), which leaves the few waypoints where the route turns. Those seed part of the
-population (:func:`seeded_individuals`), and when they are more than ``beta``, ``beta`` grows to fit
-them (:func:`grown_beta`). The EA and MNHS then optimise as usual; the random individuals still
-compete.
+search as on an individual's graph, one neuron) runs on a coarse copy of the map: a coarse cell of
+``k x k`` px is free only when all its pixels are, so every coarse move is a free segment on the real
+map. The moves are 16-connected (straight, diagonal and (2, 1)), whose lengths are within 2.7 % of
+Euclidean (8-connected: 8.2 %), so the route's class is chosen by a closer measure. The coarse path
+is then string-pulled (``refine.shortcut``: each waypoint joined to the farthest later one in line
+of sight), which leaves the few waypoints where the route turns. When they are at most ``beta``
+they seed part of the population (:func:`seeded_individuals`); a longer route is evolved leg by leg
+(``legs.py``), or with ``legs=False`` ``beta`` grows to fit it (:func:`grown_beta`). The EA and
+MNHS then optimise as usual; the random individuals still compete.
 
 ``k`` is chosen so the coarse grid has at most ``COARSE_CELLS`` cells on its long side, and halves
 down to 1 (the map itself) when the coarse grid closes a narrow corridor.
@@ -65,20 +67,20 @@ def _attach(sight: Sight, coarse: np.ndarray, factor: int, point: np.ndarray) ->
     return (int(cols[hits[0]]), int(rows[hits[0]])) if len(hits) else None
 
 
-def seed_path(sight: Sight, start: np.ndarray, goal: np.ndarray, alpha: int = 1,
+def seed_path(sight: Sight, start: np.ndarray, goal: np.ndarray,
               interrupt: Callable[[], bool] | None = None) -> SeedPath | None:
     """A string-pulled free path start -> goal (px) on ``sight.free``, or None when none is found.
 
-    One neuron by default (A*): the seed needs only a route, and every extra neuron multiplies the
-    cells a grid search expands (``benchmarks/mnhs.py`` measures by how much). ``interrupt`` is
-    handed to the grid search (:class:`~mnhs_taichi.mnhs.SearchInterrupted`)."""
+    One neuron (A*): the seed needs only a route, and every extra neuron multiplies the cells a grid
+    search expands (``benchmarks/mnhs.py`` measures by how much). ``interrupt`` is handed to the
+    grid search (:class:`~mnhs_taichi.mnhs.SearchInterrupted`)."""
     free = sight.free
     factor = max(1, int(np.ceil(max(free.shape) / COARSE_CELLS)))
     while True:
         coarse = coarse_grid(free, factor)
         ends = [_attach(sight, coarse, factor, p) for p in (start, goal)]
         if None not in ends:
-            found = mnhs_grid(coarse, ends[0], ends[1], alpha=alpha, connectivity=8, interrupt=interrupt)
+            found = mnhs_grid(coarse, ends[0], ends[1], alpha=1, connectivity=16, interrupt=interrupt)
             if found.found:
                 centres = (found.path.astype(np.float64) + 0.5) * factor
                 polyline = np.concatenate([start[None], centres, goal[None]])

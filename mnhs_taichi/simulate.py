@@ -66,7 +66,9 @@ DETOURS = 4                # detoured copies of the plan handed to a warm re-pla
 WARM_GENERATIONS = 1       # generations of a warm re-plan
 RESEED_AFTER = 8           # warm re-plans in a row without a path before one may search for a seed
 CLEARANCE_CAP = 16.0       # px: the line-of-sight skip field is kept up to this far
-SIM_CONFIG = PlannerConfig(population=25, generations=20, beta=8, alpha=1)   # the first plan's (and a scratch re-plan's)
+# The first plan's (and a scratch re-plan's). One graph per individual (legs=False): the warm
+# re-plan hands the plan it drives back with Planner.suggest, which the leg-wise EA does not take.
+SIM_CONFIG = PlannerConfig(population=25, generations=20, beta=8, alpha=1, legs=False)
 REPLANNERS = ("warm", "scratch", "grid")
 
 

@@ -27,8 +27,8 @@ def summary(grid_map, result, arch: str, out, path_out=None) -> str:
     if config.planner == "ea":
         count = len(result.history)
         beta = f"beta {result.beta}" + (f" (grown from {config.beta})" if result.beta != config.beta else "")
-        lines.append(f"search     {count} generation{'s' * (count != 1)} x {config.population} individuals, "
-                     f"{beta}, alpha {config.alpha}")
+        individuals = f"{result.legs} individuals per leg" if result.legs else f"{config.population} individuals"
+        lines.append(f"search     {count} generation{'s' * (count != 1)} x {individuals}, {beta}, alpha {config.alpha}")
     elif config.planner == "exact":
         lines.append(f"search     exact: A* on the convex-corner visibility graph, {result.expanded} corners expanded")
     else:

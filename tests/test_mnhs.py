@@ -121,8 +121,9 @@ def test_grid_unreachable_goal_and_bad_arguments():
         mnhs_grid(free, (0, 0), (2, 4), connectivity=6)
 
 
-def octile_dijkstra(free: np.ndarray, start, goal) -> float:
-    """Independent reference: Dijkstra on the 8-connected grid, no corner cutting."""
+def grid_dijkstra(free: np.ndarray, start, goal, moves, clear) -> float:
+    """Independent reference: Dijkstra over the cell moves (dx, dy), each allowed when
+    ``clear(x, y, dx, dy)``, costing its Euclidean length."""
     height, width = free.shape
     best = {start: 0.0}
     heap = [(0.0, start)]
@@ -132,17 +133,21 @@ def octile_dijkstra(free: np.ndarray, start, goal) -> float:
             return d
         if d > best[(x, y)]:
             continue
-        for dx in (-1, 0, 1):
-            for dy in (-1, 0, 1):
-                nx, ny = x + dx, y + dy
-                if (dx or dy) and 0 <= nx < width and 0 <= ny < height and free[ny, nx]:
-                    if dx and dy and not (free[y, nx] and free[ny, x]):
-                        continue
-                    nd = d + (math.sqrt(2) if dx and dy else 1.0)
-                    if nd < best.get((nx, ny), math.inf):
-                        best[(nx, ny)] = nd
-                        heapq.heappush(heap, (nd, (nx, ny)))
+        for dx, dy in moves:
+            nx, ny = x + dx, y + dy
+            if 0 <= nx < width and 0 <= ny < height and free[ny, nx] and clear(x, y, dx, dy):
+                nd = d + math.hypot(dx, dy)
+                if nd < best.get((nx, ny), math.inf):
+                    best[(nx, ny)] = nd
+                    heapq.heappush(heap, (nd, (nx, ny)))
     return math.inf
+
+
+def octile_dijkstra(free: np.ndarray, start, goal) -> float:
+    """Dijkstra on the 8-connected grid, no corner cutting."""
+    moves = [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy]
+    return grid_dijkstra(free, start, goal, moves,
+                         lambda x, y, dx, dy: not (dx and dy) or (free[y, x + dx] and free[y + dy, x]))
 
 
 @pytest.mark.parametrize("alpha", [1, 2, 3])
@@ -159,6 +164,40 @@ def test_grid_costs_equal_dijkstra_on_noise_maps(alpha):
         assert result.cost == pytest.approx(expected, abs=1e-9) if math.isfinite(expected) else not result.found
         four = mnhs_grid(free, start, goal, alpha=alpha, connectivity=4)
         assert four.cost >= result.cost - 1e-9
+
+
+def sixteen_dijkstra(free: np.ndarray, start, goal) -> float:
+    """Dijkstra for 16 connectivity: a move is allowed when its segment between cell centres,
+    sampled densely, enters only free cells (a diagonal: both orthogonal neighbours free)."""
+    moves = [(dx, dy) for dx in range(-2, 3) for dy in range(-2, 3)
+             if (dx or dy) and math.gcd(abs(dx), abs(dy)) == 1]
+
+    def clear(x, y, dx, dy):
+        if abs(dx) == abs(dy):
+            return free[y, x + dx] and free[y + dy, x]
+        return all(free[int(y + 0.5 + t * dy), int(x + 0.5 + t * dx)] for t in np.linspace(0, 1, 401)[1:-1])
+
+    return grid_dijkstra(free, start, goal, moves, clear)
+
+
+def test_sixteen_connected_grid_costs_equal_dijkstra_on_noise_maps():
+    rng = np.random.default_rng(16)
+    shorter = 0
+    for _ in range(25):
+        free = random_grid(rng, (int(rng.integers(3, 20)), int(rng.integers(3, 20))), rng.uniform(0, 0.35))
+        cells = np.stack(np.nonzero(free)[::-1], axis=1)
+        if len(cells) < 2:
+            continue
+        start, goal = (tuple(int(v) for v in cells[k]) for k in rng.integers(0, len(cells), 2))
+        expected = sixteen_dijkstra(free, start, goal)
+        result = mnhs_grid(free, start, goal, alpha=1, connectivity=16)
+        assert result.cost == pytest.approx(expected, abs=1e-9) if math.isfinite(expected) else not result.found
+        eight = mnhs_grid(free, start, goal, alpha=1)
+        assert result.cost <= eight.cost + 1e-9
+        shorter += result.cost < eight.cost - 1e-9
+    assert shorter > 0
+    with pytest.raises(ValueError, match="one neuron"):
+        mnhs_grid(np.ones((3, 3), bool), (0, 0), (2, 2), alpha=2, connectivity=16)
 
 
 MOVINGAI_MAPS = ["den312d", "Berlin_0_256", "maze512-1-0", "maze512-4-0", "random512-10-0",

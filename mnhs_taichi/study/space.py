@@ -3,7 +3,9 @@ ranges, the plain alpha x beta grid, and the paper's values (section VI), which 
 evaluates first so that its results can be compared with them.
 
 Everything else is the planner's default (seeding, beta growth, refinement): the study measures
-the planner a user runs, with the paper's knobs turned.
+the planner a user runs, with the paper's knobs turned. One exception: one graph per individual
+(``legs=False``), as in the paper. The leg-wise EA, on by default, cuts a route that needs more than
+``beta`` waypoints into legs of its own size, so beta would stop being the knob the study turns.
 """
 
 from dataclasses import replace
@@ -12,7 +14,8 @@ from mnhs_taichi.config import PlannerConfig
 
 PARAMS = ("alpha", "beta", "population", "generations", "crossover", "mutation")
 # Section VI of the paper; the rest of the config is the planner's default.
-PAPER = replace(PlannerConfig(), alpha=2, beta=5, population=125, generations=100, crossover=0.78, mutation=0.06)
+PAPER = replace(PlannerConfig(), alpha=2, beta=5, population=125, generations=100, crossover=0.78, mutation=0.06,
+                legs=False)
 
 # name: (low, high, step or None, log)
 RANGES = {

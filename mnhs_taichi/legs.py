@@ -1,0 +1,259 @@
+"""The EA on a long route, leg by leg (a step beyond the paper, for mazes and long routes).
+
+A route through a maze needs hundreds of waypoints. One graph of them all costs ``beta^2`` line-of-
+sight checks per individual and an MNHS search over all of them, and the paper's EA cannot place
+hundreds of points at random. So a long route is evolved in legs:
+
+- An individual is the route's ``beta`` waypoints in route order (map px), between source and goal.
+- Each generation the waypoint sequence is cut into legs of ``LEG`` waypoints between two *anchors*.
+  The anchors are points of the best route so far, the same in every individual, so each leg is a
+  small problem of the paper's own kind: MNHS from one anchor to the next on the complete graph of
+  the leg's points. An individual's length is the sum of its legs'.
+- All legs of all individuals go to the line-of-sight kernel in one launch, and MNHS scores all
+  their graphs at once (``mnhs_batch``). The work per generation is ``population x beta x (LEG + 2)``
+  checks: it grows with the route, not with ``beta^2``.
+- Since legs share only their anchors, selection runs per leg: each leg's individuals are ranked by
+  that leg's length and bred with the paper's operators (``ea.py``: rank scaling, stochastic
+  universal sampling, elites, scattered crossover, Gaussian mutation shrinking over the run). The
+  best route is the best leg of every leg, and it is always kept (the elites).
+- The cuts move every generation (by ``SHIFT`` waypoints), so an anchor of one generation is a free
+  point of a leg in the next, and no waypoint stays pinned. A cut at a waypoint the best route
+  skips first moves that waypoint onto the best route, so the best route never gets longer.
+
+Mutation works in each leg's own scale: sigma is the mutation rate times twice the leg's length
+along the best route (the paper's frame spans about twice the source-goal distance). Half of the
+points a mutation moves then snap to the convex obstacle corner nearest to where they landed
+(:class:`Corners`): a shortest path bends only there, so a leg's MNHS can compare routes round either
+side of an obstacle at their true lengths, which points a few px off a corner blur.
+"""
+
+from dataclasses import dataclass
+from itertools import pairwise
+
+import cv2
+import numpy as np
+
+from mnhs_taichi import ea
+from mnhs_taichi.fitness import edge_weights
+from mnhs_taichi.mnhs_batch import gaps as search_gaps
+from mnhs_taichi.mnhs_batch import mnhs_batch
+
+LEG = 8               # waypoints between two anchors
+SHIFT = 3             # how far the cuts move each generation (coprime with LEG: every offset comes round)
+LEG_POPULATION = 24   # individuals per leg at most (each leg is a small problem)
+LEG_GENERATIONS = 20  # generations at most (the study: 25 x 20 is as good as 125 x 100)
+
+SNAP = 0.5            # the share of mutated points that snap to the nearest convex corner
+SNAP_OFFSET = 0.05    # px into free space from the corner: well clear of the kernel's float32 error
+
+
+@dataclass(frozen=True)
+class LegGeneration:
+    """What one generation of :class:`Legs` found: the best route (K, 2) px and its length, every
+    individual's length (P,) (inf where a leg has no path), the graph points (P, beta + 2, 2), the
+    best route's free leg edges (E, 2, 2) px, and the seconds in the kernel, MNHS and the EA."""
+
+    best_path: np.ndarray
+    best_length: float
+    lengths: np.ndarray
+    points: np.ndarray
+    best_edges: np.ndarray
+    seconds: tuple[float, float, float]
+
+
+def _along(polyline: np.ndarray, count: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """``count`` random points on ``polyline`` and their arc-length positions, sorted."""
+    seg = np.hypot(*np.diff(polyline, axis=0).T)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    at = np.sort(rng.uniform(0, cum[-1], size=count))
+    return np.stack([np.interp(at, cum, polyline[:, 0]), np.interp(at, cum, polyline[:, 1])], 1), at
+
+
+def route_individual(route: np.ndarray, beta: int, rng: np.random.Generator) -> np.ndarray:
+    """(beta, 2) px: the route's turning points and ``beta - turns`` more spread along it, all in
+    route order."""
+    turns = route[1:-1]
+    seg = np.hypot(*np.diff(route, axis=0).T)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    extra, at = _along(route, max(beta - len(turns), 0), rng)
+    points = np.concatenate([turns, extra])[:beta]
+    where = np.concatenate([cum[1:-1], at])[:beta]
+    return points[np.argsort(where, kind="stable")]
+
+
+def leg_cuts(beta: int, generation: int) -> np.ndarray:
+    """The anchors of a generation: indices into source, ``beta`` waypoints, goal. Every ``LEG``-th
+    waypoint from an offset that moves by ``SHIFT`` each generation, so in any ``LEG`` generations
+    in a row each waypoint is an anchor exactly once."""
+    offset = 1 + (generation * SHIFT) % LEG
+    inner = np.arange(offset, beta + 1, LEG)
+    return np.unique(np.concatenate([[0], inner, [beta + 1]]))
+
+
+class Corners:
+    """The convex obstacle corners of ``free`` (lattice points with one blocked cell of four), each
+    offset ``CORNER_OFFSET`` px diagonally into free space, and for every lattice point the nearest
+    one (OpenCV's distance transform with labels, once per map)."""
+
+    def __init__(self, free: np.ndarray):
+        free = np.asarray(free, dtype=bool)
+        quad = np.stack([free[:-1, :-1], free[:-1, 1:], free[1:, :-1], free[1:, 1:]], axis=-1)
+        convex = (~quad).sum(axis=-1) == 1
+        self.count = int(convex.sum())
+        if not self.count:
+            return
+        rows, cols = np.nonzero(convex)
+        away = np.array([[1, 1], [-1, 1], [1, -1], [-1, -1]], dtype=np.float64)[np.argmax(~quad[rows, cols], axis=-1)]
+        points = np.stack([cols + 1, rows + 1], axis=1).astype(np.float64) + SNAP_OFFSET * away
+        _, labels = cv2.distanceTransformWithLabels((~convex).astype(np.uint8), cv2.DIST_L2, 5,
+                                                    labelType=cv2.DIST_LABEL_PIXEL)
+        lookup = np.zeros((labels.max() + 1, 2))
+        lookup[labels[rows, cols]] = points
+        self.nearest = lookup[labels]      # (H - 1, W - 1, 2): the nearest corner of lattice point (x + 1, y + 1)
+
+    def snap(self, points: np.ndarray) -> np.ndarray:
+        """The nearest convex corner of each point (..., 2) px."""
+        if not self.count:
+            return points
+        rows, cols = self.nearest.shape[:2]
+        x = np.clip(np.rint(points[..., 0]).astype(np.int64) - 1, 0, cols - 1)
+        y = np.clip(np.rint(points[..., 1]).astype(np.int64) - 1, 0, rows - 1)
+        return self.nearest[y, x]
+
+
+class Legs:
+    """The leg-wise EA from a free route (K, 2) px, source first, with ``beta`` waypoints."""
+
+    def __init__(self, route: np.ndarray, beta: int, free: np.ndarray, config, rng: np.random.Generator,
+                 generations: int):
+        route = np.asarray(route, dtype=np.float64)
+        map_size = (free.shape[1], free.shape[0])
+        self.corners = Corners(free)
+        self.source, self.target = route[0].copy(), route[-1].copy()
+        self.config, self.rng, self.generations = config, rng, generations
+        self.frame = ea.Frame.between(self.source, self.target, map_size)   # only for clamping onto the map
+        self.size = max(2, min(config.population, LEG_POPULATION))
+        self.elite = min(config.elite, self.size - 1)
+        self.generation = 0
+        self.populate(route, beta)
+
+    def populate(self, route: np.ndarray, beta: int) -> None:
+        """A population from a free route: row 0 the route itself (its turns, the other points
+        spread on its segments), the rest copies of it mutated as in :meth:`_breed`."""
+        first = route_individual(np.asarray(route, dtype=np.float64), beta, self.rng)
+        waypoints = np.repeat(first[None], self.size, axis=0)
+        spacing = np.hypot(*np.diff(route, axis=0).T).sum() / (beta + 1)
+        moved = self.rng.normal(scale=self.config.mutation * 2 * LEG * spacing, size=waypoints[1:].shape)
+        waypoints[1:] += moved
+        snap = np.zeros(waypoints.shape[:2], dtype=bool)
+        snap[1:] = self.rng.random(waypoints[1:].shape[:2]) < SNAP
+        waypoints[snap] = self.corners.snap(waypoints[snap])
+        self.points = np.concatenate([np.repeat(self.source[None, None], self.size, 0),
+                                      self.frame.clamp(waypoints),
+                                      np.repeat(self.target[None, None], self.size, 0)], axis=1)
+        # The vertices of row 0's route (row 0 is the best individual of every leg).
+        self.on_route = np.ones(beta + 2, dtype=bool)
+
+    @property
+    def beta(self) -> int:
+        return self.points.shape[1] - 2
+
+
+    def _anchor(self, cuts: np.ndarray) -> None:
+        """Put every cut on row 0's route (moving a skipped waypoint onto the segment that skips it)
+        and give it to every individual."""
+        best = self.points[0]
+        route = np.flatnonzero(self.on_route)
+        for t in cuts[~self.on_route[cuts]]:
+            k = np.searchsorted(route, t)
+            a, b = route[k - 1], route[k]
+            best[t] = best[a] + (t - a) / (b - a) * (best[b] - best[a])
+        self.on_route[cuts] = True
+        self.points[:, cuts] = best[cuts]
+
+    def step(self, sight, alpha: int, stop: str, clock) -> LegGeneration:
+        """One generation; ``clock()`` is the timer (seconds)."""
+        t0 = clock()
+        cuts = leg_cuts(self.beta, self.generation)
+        self._anchor(cuts)
+        n_legs, size, n = len(cuts) - 1, self.size, LEG + 2
+        # index[l, j]: the point of leg l's j-th graph vertex; short legs repeat their first anchor.
+        index = np.empty((n_legs, n), dtype=np.int64)
+        for leg, (lo, hi) in enumerate(pairwise(cuts)):
+            own = np.arange(lo, hi + 1)
+            index[leg] = np.concatenate([np.full(n - len(own), lo), own])
+        graphs = self.points[:, index].transpose(1, 0, 2, 3).reshape(n_legs * size, n, 2)
+        visibility = sight.pairs(graphs.astype(np.float32))
+        t1 = clock()
+        weights = edge_weights(visibility, graphs.astype(np.float32), monotone=False)
+        found = mnhs_batch(weights, graphs, 0, n - 1, alpha=alpha, stop=stop)
+        cost = found.cost.reshape(n_legs, size)
+        gaps = search_gaps(weights, graphs, found).reshape(n_legs, size)
+        orders = [np.lexsort((np.where(np.isfinite(c), c, g), ~np.isfinite(c))) for c, g in zip(cost, gaps)]
+        winners = np.array([order[0] for order in orders])
+        t2 = clock()
+        lengths = cost.sum(axis=0)
+        best_length = float(cost[np.arange(n_legs), winners].sum())
+        snapshot_points = self.points.copy()
+        path, edges = self._best_route(index, winners, found, weights.reshape(n_legs, size, n, n), cuts)
+        self._breed(cuts, orders)
+        self.generation += 1
+        t3 = clock()
+        return LegGeneration(path, best_length, lengths, snapshot_points, edges, (t1 - t0, t2 - t1, t3 - t2))
+
+    def _best_route(self, index, winners, found, weights, cuts) -> tuple[np.ndarray, np.ndarray]:
+        """The best route (each leg's winner's path) and its legs' free edges. Each winner's path
+        vertices are put in path order on the indices they hold, so that row 0's route, once the
+        winners are its elites, visits its waypoints in index order (``_anchor`` relies on it)."""
+        pieces, edges = [self.source[None]], []
+        self.on_route[:] = False
+        self.on_route[cuts] = True
+        for leg, p in enumerate(winners):
+            own = self.points[p, index[leg]]
+            i, j = np.nonzero(np.triu(np.isfinite(weights[leg, p]), 1))
+            edges.append(np.stack([own[i], own[j]], axis=1))
+            lo, hi = cuts[leg], cuts[leg + 1]
+            vertices = found.path(leg * self.size + p)
+            inner = index[leg][vertices[1:-1]]
+            inner = inner[inner > lo]                      # a short leg's copies of its first anchor
+            held = np.sort(inner)
+            self.points[p, held] = self.points[p, inner]
+            self.on_route[held] = True
+            pieces.append(self.points[p, np.concatenate([held, [hi]])])
+        return np.concatenate(pieces), np.concatenate(edges)
+
+    def _breed(self, cuts: np.ndarray, orders: list[np.ndarray]) -> None:
+        """Each leg's inner waypoints bred from that leg's ranking (elites first, so row 0 stays the
+        best route)."""
+        shrink = 1.0 - self.generation / max(self.generations, 1)
+        breeding = ea.Breeding(size=self.size, elite=self.elite, crossover=self.config.crossover)
+        best = self.points[0]
+        for (lo, hi), order in zip(pairwise(cuts), orders):
+            if hi - lo < 2:
+                continue
+            inner = self.points[:, lo + 1:hi]
+            span = np.hypot(*np.diff(best[lo:hi + 1], axis=0).T).sum()
+            sigma = self.config.mutation * 2 * span * shrink
+            ranks = np.empty(self.size)
+            ranks[order] = np.arange(1, self.size + 1)
+            parents = ea.stochastic_universal(ea.rank_scaling(ranks, breeding.n_parents), breeding.n_parents,
+                                              self.rng)
+            pairs = breeding.n_crossover
+            crossed = ea.scattered_crossover(inner[parents[0:2 * pairs:2]], inner[parents[1:2 * pairs:2]], self.rng)
+            chosen = inner[parents[2 * pairs:]]
+            mutants = ea.gaussian_mutation(chosen, np.array([sigma, sigma]), self.rng)
+            snap = (mutants != chosen).any(axis=-1) & (self.rng.random(mutants.shape[:2]) < SNAP)
+            mutants[snap] = self.corners.snap(mutants[snap])
+            children = self.frame.clamp(np.concatenate([crossed, mutants]))
+            self.points[:, lo + 1:hi] = np.concatenate([inner[order[:breeding.elite]], children])
+
+
+def leg_generations(config) -> int:
+    """How many generations the leg-wise EA runs: the config's, at most ``LEG_GENERATIONS``."""
+    return min(config.generations, LEG_GENERATIONS)
+
+
+def needs_legs(config, turns: int) -> bool:
+    """Whether a seed path with ``turns`` waypoints is evolved leg by leg: when it needs more than
+    the config's ``beta`` (the paper's 5), which one graph per individual would have to grow to."""
+    return bool(config.legs) and turns > config.beta

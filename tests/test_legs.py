@@ -1,0 +1,176 @@
+"""Long routes (issue 12): MNHS on a batch of graphs against the one-graph search, the leg-wise EA's
+cuts, its work per generation, its corners, and the default planner holding a maze route in legs."""
+
+import json
+import math
+from itertools import pairwise
+
+import numpy as np
+import pytest
+from conftest import MOVINGAI
+
+from mnhs_taichi import PlannerConfig, load_map, plan
+from mnhs_taichi.config import make_rng
+from mnhs_taichi.fitness import Scorer
+from mnhs_taichi.geometry import path_length, validate_path
+from mnhs_taichi.legs import LEG, Corners, Legs, leg_cuts
+from mnhs_taichi.mnhs import mnhs_graph
+from mnhs_taichi.mnhs_batch import gaps, mnhs_batch
+from mnhs_taichi.planner import Planner
+
+
+def random_graphs(rng, count, n, blocked):
+    points = rng.uniform(0, 100, (count, n, 2))
+    weights = np.hypot(*(points[:, :, None] - points[:, None]).transpose(3, 0, 1, 2))
+    cut = rng.random((count, n, n)) < blocked
+    weights[cut | cut.transpose(0, 2, 1)] = np.inf
+    weights[:, np.arange(n), np.arange(n)] = 0.0
+    return weights, points
+
+
+@pytest.mark.parametrize("alpha", [1, 2, 3])
+@pytest.mark.parametrize("stop", ["optimal", "first"])
+def test_the_batched_search_is_mnhs_graph_on_every_graph(alpha, stop):
+    weights, points = random_graphs(np.random.default_rng(alpha), 400, 9, 0.6)
+    found = mnhs_batch(weights, points, 0, 8, alpha=alpha, stop=stop)
+    for b in range(len(weights)):
+        one = mnhs_graph(weights[b], points[b], 0, 8, alpha=alpha, stop=stop)
+        assert found.cost[b] == one.cost or (math.isinf(found.cost[b]) and math.isinf(one.cost))
+        np.testing.assert_array_equal(found.path(b), one.path)   # real-valued lengths: no ties
+    assert 0.2 < found.found.mean() < 0.9    # both kinds of graph were tested
+
+
+def reachable(finite: np.ndarray, start: int) -> set[int]:
+    seen, todo = {start}, [start]
+    while todo:
+        i = todo.pop()
+        for j in np.flatnonzero(finite[i]):
+            if int(j) not in seen:
+                seen.add(int(j))
+                todo.append(int(j))
+    return seen
+
+
+def test_the_gaps_are_the_distance_between_what_the_source_reaches_and_what_reaches_the_goal():
+    weights, points = random_graphs(np.random.default_rng(7), 200, 8, 0.75)
+    found = mnhs_batch(weights, points, 0, 7, alpha=1)
+    mine = gaps(weights, points, found)
+    scorer = Scorer(alpha=2, stop="optimal")
+    for b in range(len(weights)):
+        near, far = reachable(np.isfinite(weights[b]), 0), reachable(np.isfinite(weights[b]).T, 7)
+        expected = 0.0 if 7 in near else min(math.dist(points[b, i], points[b, j]) for i in near for j in far)
+        assert mine[b] == pytest.approx(expected, abs=1e-9)
+        assert scorer(weights[b], points[b])[2] == pytest.approx(expected, abs=1e-9)
+    assert (mine[~found.found] > 0).all() and (mine[found.found] == 0).all()
+
+
+def test_the_cuts_move_so_that_every_waypoint_is_an_anchor_once_in_leg_generations():
+    beta = 50
+    counts = np.zeros(beta + 2, dtype=int)
+    for generation in range(LEG):
+        cuts = leg_cuts(beta, generation)
+        assert cuts[0] == 0 and cuts[-1] == beta + 1 and (np.diff(cuts) <= LEG).all()
+        counts[cuts] += 1
+    assert (counts[1:-1] == 1).all() and counts[0] == counts[-1] == LEG
+
+
+class CountingSight:
+    """Everything visible; counts the vertex pairs handed to the kernel."""
+
+    def __init__(self, free):
+        self.free = free
+        self.pairs_checked = 0
+
+    def pairs(self, points):
+        count, n = points.shape[:2]
+        self.pairs_checked += count * n * (n - 1) // 2
+        d = np.hypot(*(points[:, :, None] - points[:, None]).transpose(3, 0, 1, 2))
+        return d.astype(np.float32)
+
+
+@pytest.mark.parametrize("turns", [40, 80, 160])
+def test_the_work_per_generation_grows_with_the_route_not_with_beta_squared(turns):
+    free = np.ones((100, 400), dtype=bool)
+    checked = {}
+    for k in (turns, 2 * turns):
+        x = np.linspace(1, 399, k + 2)
+        route = np.stack([x, 50 + 20 * np.sin(x / 7)], axis=1)
+        sight = CountingSight(free)
+        legs = Legs(route, k, free, PlannerConfig(), make_rng(0)[0], generations=4)
+        for _ in range(4):
+            legs.step(sight, 1, "optimal", lambda: 0.0)
+        checked[k] = sight.pairs_checked
+    assert 1.8 < checked[2 * turns] / checked[turns] < 2.2    # beta^2 would be 4
+
+
+def test_the_best_route_of_the_leg_wise_ea_never_gets_longer(taichi_cpu):
+    m = load_map(MOVINGAI / "maze512-4-0.map")
+    row = next(r for r in json.loads((MOVINGAI / "exact_optima.json").read_text())
+               if r["map"] == "maze512-4-0.map" and r["scen_index"] == 195)
+    result = plan(m, tuple(row["start"]), tuple(row["goal"]), PlannerConfig(refine=False), seed=1)
+    best = [record.best for record in result.history]
+    assert all(b <= a + 1e-9 for a, b in pairwise(best))
+    assert best[-1] < best[0]    # and the EA made it shorter
+    assert validate_path(m.free, result.path)
+
+
+def test_every_corner_the_ea_snaps_to_is_a_convex_corner_nearest_to_the_point():
+    rng = np.random.default_rng(3)
+    free = rng.random((40, 50)) > 0.2
+    corners = Corners(free)
+    lattice = []
+    for y in range(1, 40):
+        for x in range(1, 50):
+            quad = [free[y - 1, x - 1], free[y - 1, x], free[y, x - 1], free[y, x]]
+            if quad.count(False) == 1:
+                lattice.append((x, y))
+    lattice = np.array(lattice, dtype=np.float64)
+    points = rng.uniform(1, 39, (300, 2))
+    snapped = corners.snap(points)
+    corner = np.rint(snapped)
+    assert {tuple(c) for c in corner} <= {tuple(c) for c in lattice}
+    # Offset into the free cell diagonally opposite the blocked one: the point is in a free cell.
+    assert free[snapped[:, 1].astype(int), snapped[:, 0].astype(int)].all()
+    # The nearest to the lattice point the query rounds to (OpenCV's 5x5 mask: within 2 %).
+    query = np.clip(np.rint(points), 1, [49, 39])
+    nearest = np.min(np.hypot(*(query[:, None] - lattice[None]).transpose(2, 0, 1)), axis=1)
+    assert np.all(np.hypot(*(corner - query).T) <= nearest * 1.02 + 1e-9)
+
+
+def test_a_maze_route_longer_than_beta_max_is_held_by_the_ea_in_legs_never_a_fallback(taichi_cpu):
+    m = load_map(MOVINGAI / "maze512-4-0.map")
+    row = next(r for r in json.loads((MOVINGAI / "exact_optima.json").read_text())
+               if r["map"] == "maze512-4-0.map" and r["scen_index"] == 584)
+    result = plan(m, tuple(row["start"]), tuple(row["goal"]), seed=0)
+    assert result.feasible and validate_path(m.free, result.path)
+    assert result.beta > PlannerConfig().beta_max     # the route needs more than one graph holds
+    assert any("evolved in legs" in note for note in result.notes)
+    assert not any("fallback" in note or "seed path, refined" in note for note in result.notes)
+    assert math.isfinite(result.ea_length)            # an EA path passed the float64 check
+    # Never shorter than the independent exact optimum (no corner cut), within 0.1 % of it.
+    assert row["exact"] * (1 - 1e-9) <= path_length(result.path) <= row["exact"] * 1.001
+
+
+def test_suggest_needs_one_graph_per_individual(taichi_cpu):
+    m = load_map(MOVINGAI / "maze512-4-0.map")
+    row = next(r for r in json.loads((MOVINGAI / "exact_optima.json").read_text())
+               if r["map"] == "maze512-4-0.map" and r["scen_index"] == 389)
+    planner = Planner(m, tuple(row["start"]), tuple(row["goal"]))
+    planner.step()
+    with pytest.raises(RuntimeError, match="leg by leg"):
+        planner.suggest(np.array([planner.source, planner.target]))
+
+
+def test_refine_returns_only_a_path_the_float64_check_accepts(taichi_cpu):
+    # A real EA path on 8room_000 (scenario 1939, seed 0) whose refinement once produced a corner cut
+    # that grazes an obstacle corner to within rounding: a piece of a free segment that fails the
+    # float64 check. With the check handed in, refine returns the latest round that passes it.
+    from mnhs_taichi.refine import refine
+    from mnhs_taichi.visibility import TaichiSight
+
+    m = load_map(MOVINGAI / "8room_000.map")
+    path = np.load(MOVINGAI.parent / "refine_grazing_8room_1939.npy")
+    assert validate_path(m.free, path)
+    tight = refine(TaichiSight(m.free), path, accept=lambda candidate: validate_path(m.free, candidate))
+    assert validate_path(m.free, tight) and path_length(tight) <= path_length(path)
+    np.testing.assert_array_equal(tight[[0, -1]], path[[0, -1]])
