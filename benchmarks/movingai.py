@@ -6,6 +6,9 @@ For every row (or every K-th): the exact optimum (from the independent reference
 
 - the default planner (the fusion: seeded EA + MNHS + refinement): length / exact, the EA's own best
   path / exact (before refinement), its time per stage, and whether the seed-path fallback was used;
+- whether the default path is in the optimal homotopy class (``homotopy.same_class`` with the exact
+  planner's path; a path within 1e-6 of the optimum counts as in it, a tie), and whether its EA
+  ran leg by leg (``legs.py``);
 - the exact planner of this project (``planner="exact"``): its time and whether it matches the
   reference to 1e-6;
 - 8-connected grid MNHS with alpha = 1 (A*): its time.
@@ -24,6 +27,8 @@ import time
 from pathlib import Path
 
 from mnhs_taichi import PlannerConfig, plan
+from mnhs_taichi.files import write_atomic
+from mnhs_taichi.homotopy import obstacle_points, same_class
 from mnhs_taichi.maps import load_map
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -63,9 +68,11 @@ def main(argv=None) -> int:
     for planner in ("ea", "exact"):
         timed(maps[warm["map"]], warm, PlannerConfig(planner=planner, generations=2), args.seed)
 
-    lines = [("| map | scen | exact px | default / exact | EA / exact | fallback | default s | stages s "
-             "(seed, generations, refine) | exact planner s | exact ok | grid A* s |"),
-             "|---|---:|---:|---:|---:|---|---:|---|---:|---|---:|"]
+    lines = [("| map | scen | exact px | default / exact | EA / exact | optimal class | legs | fallback | default s "
+              "| stages s (seed, generations, refine) | exact planner s | exact ok | grid A* s |"),
+             "|---|---:|---:|---:|---:|---|---|---|---:|---|---:|---|---:|"]
+    obstacles = {name: obstacle_points(m.free) for name, m in maps.items()}
+    in_class, by_kind, slower = 0, {}, []
     ratios, ea_ratios, fallbacks, times, exact_times, grid_times, mismatches = [], [], 0, [], [], [], 0
     for k, row in enumerate(rows):
         grid_map, exact = maps[row["map"]], row["exact"]
@@ -75,6 +82,14 @@ def main(argv=None) -> int:
         ratio = fused.length / exact
         ea_ratio = fused.ea_length / exact
         fell_back = any(FALLBACK in note for note in fused.notes)
+        in_legs = any("evolved in legs" in note for note in fused.notes)
+        optimal_class = ratio <= 1 + 1e-6 or same_class(fused.path, ours.path, grid_map.free, obstacles[row["map"]])
+        in_class += optimal_class
+        kind = by_kind.setdefault(row["map"].removesuffix(".map"), [0, 0, []])
+        kind[0] += optimal_class
+        kind[1] += 1
+        kind[2].append(ratio)
+        slower.append(t_fused / max(t_grid, 1e-9))
         matches = abs(ours.length - exact) <= 1e-6 * exact + 2e-6
         ratios.append(ratio)
         times.append(t_fused)
@@ -88,7 +103,8 @@ def main(argv=None) -> int:
         generations = t.get("kernel", 0.0) + t.get("mnhs", 0.0) + t.get("ea", 0.0)
         stages = f"{t.get('seed', 0.0):.2f}, {generations:.2f}, {t.get('refine', 0.0):.2f}"
         line = (f"| {row['map'].removesuffix('.map')} | {row['scen_index']} | {exact:.3f} | {ratio:.6f} | "
-                f"{ea_ratio:.4f} | {'yes' if fell_back else 'no'} | {t_fused:.2f} | {stages} | {t_exact:.3f} | "
+                f"{ea_ratio:.4f} | {'yes' if optimal_class else 'no'} | {f'beta {fused.beta}' if in_legs else 'no'} | "
+                f"{'yes' if fell_back else 'no'} | {t_fused:.2f} | {stages} | {t_exact:.3f} | "
                 f"{'yes' if matches else 'NO'} | {t_grid:.3f} |")
         lines.append(line)
         print(f"[{k + 1}/{len(rows)}] {line}", file=sys.stderr, flush=True)
@@ -102,17 +118,20 @@ def main(argv=None) -> int:
         f"{n} problems, seed {args.seed}, Taichi on {arch}, one process on this machine.",
         f"- default / exact: {spread(ratios, lambda v: f'{v:.6f}')}; {within}",
         f"- EA alone / exact: {spread(ea_ratios, lambda v: f'{v:.4f}')} ({n - len(ea_ratios)} rows without an EA path)",
+        (f"- in the optimal homotopy class: {in_class} of {n}; per map (in class / rows, worst ratio): "
+         + "; ".join(f"{name} {a}/{b}, {max(r):.6f}" for name, (a, b, r) in by_kind.items())),
         f"- seed-path fallback used on {fallbacks} of {n}",
         f"- default planner time: {spread(times, lambda v: f'{v:.2f} s')}; {sum(t <= 1.0 for t in times)} of {n} within 1 s",
         (f"- exact planner: {n - mismatches} of {n} equal to the reference to 1e-6; "
          f"time {spread(exact_times, lambda v: f'{v:.3f} s')}"),
-        f"- grid A* (MNHS alpha 1, 8-connected): {spread(grid_times, lambda v: f'{v:.3f} s')}",
+        (f"- grid A* (MNHS alpha 1, 8-connected): {spread(grid_times, lambda v: f'{v:.3f} s')}; "
+         f"default / grid A* time: {spread(slower, lambda v: f'{v:.1f}x')}"),
     ]
     text = "\n".join(summary) + "\n\n" + "\n".join(lines) + "\n"
     print(text)
     if not args.maps:   # a run on some maps only does not replace the table of all of them
         RESULTS.parent.mkdir(parents=True, exist_ok=True)
-        RESULTS.write_text(f"`python benchmarks/movingai.py {' '.join(argv or sys.argv[1:])}`\n\n" + text)
+        write_atomic(RESULTS, f"`python benchmarks/movingai.py {' '.join(argv or sys.argv[1:])}`\n\n" + text)
     return 0 if mismatches == 0 else 1
 
 
