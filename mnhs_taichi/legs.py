@@ -10,12 +10,12 @@ hundreds of points at random. So a long route is evolved in legs:
   small problem of the paper's own kind: MNHS from one anchor to the next on the complete graph of
   the leg's points. An individual's length is the sum of its legs'.
 - All legs of all individuals go to the line-of-sight kernel in one launch, and MNHS scores all
-  their graphs at once (``mnhs_batch``). The work per generation is ``population x beta x (LEG + 2)``
-  checks: it grows with the route, not with ``beta^2``.
+  their graphs at once (``mnhs_batch``). The work per generation is ``population x beta / LEG`` graphs
+  of ``LEG + 2`` points, 45 checks each: it grows with the route, not with ``beta^2``.
 - Since legs share only their anchors, selection runs per leg: each leg's individuals are ranked by
   that leg's length and bred with the paper's operators (``ea.py``: rank scaling, stochastic
   universal sampling, elites, scattered crossover, Gaussian mutation shrinking over the run). The
-  best route is the best leg of every leg, and it is always kept (the elites).
+  best route is the best of every leg, and it is always kept (the elites).
 - The cuts move every generation (by ``SHIFT`` waypoints), so an anchor of one generation is a free
   point of a leg in the next, and no waypoint stays pinned. A cut at a waypoint the best route
   skips first moves that waypoint onto the best route, so the best route never gets longer.
@@ -92,7 +92,7 @@ def leg_cuts(beta: int, generation: int) -> np.ndarray:
 
 class Corners:
     """The convex obstacle corners of ``free`` (lattice points with one blocked cell of four), each
-    offset ``CORNER_OFFSET`` px diagonally into free space, and for every lattice point the nearest
+    offset ``SNAP_OFFSET`` px diagonally into free space, and for every lattice point the nearest
     one (OpenCV's distance transform with labels, once per map)."""
 
     def __init__(self, free: np.ndarray):
@@ -135,9 +135,9 @@ class Legs:
         self.size = max(2, min(config.population, LEG_POPULATION))
         self.elite = min(config.elite, self.size - 1)
         self.generation = 0
-        self.populate(route, beta)
+        self._populate(route, beta)
 
-    def populate(self, route: np.ndarray, beta: int) -> None:
+    def _populate(self, route: np.ndarray, beta: int) -> None:
         """A population from a free route: row 0 the route itself (its turns, the other points
         spread on its segments), the rest copies of it mutated as in :meth:`_breed`."""
         first = route_individual(np.asarray(route, dtype=np.float64), beta, self.rng)
@@ -157,7 +157,6 @@ class Legs:
     @property
     def beta(self) -> int:
         return self.points.shape[1] - 2
-
 
     def _anchor(self, cuts: np.ndarray) -> None:
         """Put every cut on row 0's route (moving a skipped waypoint onto the segment that skips it)

@@ -135,8 +135,9 @@ class Planner:
         lengths = found.lengths
         feasible = np.isfinite(lengths)
         seconds = found.seconds
+        best = found.best_length if math.isfinite(found.best_length) else math.nan   # a leg without a path
         record = GenerationRecord(
-            self.generation, found.best_length, float(lengths[feasible].mean()) if feasible.any() else math.nan,
+            self.generation, best, float(lengths[feasible].mean()) if feasible.any() else math.nan,
             float(feasible.mean()), *seconds)
         self.history.append(record)
         for stage, spent in zip(("kernel", "mnhs", "ea"), seconds):
