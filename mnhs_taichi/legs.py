@@ -27,6 +27,7 @@ points a mutation moves then snap to the convex obstacle corner nearest to where
 side of an obstacle at their true lengths, which points a few px off a corner blur.
 """
 
+import math
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -41,7 +42,8 @@ from mnhs_taichi.mnhs_batch import mnhs_batch
 LEG = 8               # waypoints between two anchors
 SHIFT = 3             # how far the cuts move each generation (coprime with LEG: every offset comes round)
 LEG_POPULATION = 24   # individuals per leg at most (each leg is a small problem)
-LEG_GENERATIONS = 20  # generations at most (the study: 25 x 20 is as good as 125 x 100)
+GENERATION_SHARE = 5  # the leg-wise EA runs a fifth of the config's generations (the study: 25 x 20
+                      # is as good as the paper's 125 x 100)
 
 SNAP = 0.5            # the share of mutated points that snap to the nearest convex corner
 SNAP_OFFSET = 0.05    # px into free space from the corner: well clear of the kernel's float32 error
@@ -248,8 +250,9 @@ class Legs:
 
 
 def leg_generations(config) -> int:
-    """How many generations the leg-wise EA runs: the config's, at most ``LEG_GENERATIONS``."""
-    return min(config.generations, LEG_GENERATIONS)
+    """How many generations the leg-wise EA runs: a fifth of the config's (the paper's 100: 20), so a
+    longer run asked for is still a longer run."""
+    return max(1, math.ceil(config.generations / GENERATION_SHARE))
 
 
 def needs_legs(config, turns: int) -> bool:

@@ -109,6 +109,7 @@ def test_the_best_route_of_the_leg_wise_ea_never_gets_longer(taichi_cpu):
                if r["map"] == "maze512-4-0.map" and r["scen_index"] == 195)
     result = plan(m, tuple(row["start"]), tuple(row["goal"]), PlannerConfig(refine=False), seed=1)
     best = [record.best for record in result.history]
+    assert len(best) == 20    # a fifth of the paper's 100 generations
     assert all(b <= a + 1e-9 for a, b in pairwise(best))
     assert best[-1] < best[0]    # and the EA made it shorter
     assert validate_path(m.free, result.path)
