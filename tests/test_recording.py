@@ -35,7 +35,8 @@ def test_the_recording_holds_the_problem_the_final_path_and_the_ea_blueprint(tmp
     assert len(final) == 1
     np.testing.assert_allclose(np.asarray(final[0][0]), result.path, rtol=0, atol=1e-4)  # float32 in the file
     rec = read_recording(out)
-    assert rec["/map/final/path"]["timelines"] == {"generation": [5]}
+    # The final path is logged at the last generation (a fifth of 6 when this route runs in legs).
+    assert rec["/map/final/path"]["timelines"] == {"generation": [len(result.history) - 1]}
     assert blueprint_views(out) == {("2D", "map"), ("TimeSeries", "fitness"), ("TimeSeries", "stats"),
                                     ("TextDocument", "config")}
 
