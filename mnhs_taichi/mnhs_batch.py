@@ -10,14 +10,14 @@ order, an expansion skipping a vertex an earlier neuron of the step re-opened; a
 (re-)opened when its ``g`` improves. ``stop="optimal"`` ends a graph's search when neuron 1 takes the
 goal, ``"first"`` when any neuron does. Equal ``f`` are broken by vertex number, where ``mnhs_core``
 breaks them by the order vertices were opened, so on ties the path may differ; the cost of an
-optimal search does not (``tests/test_mnhs_batch.py`` checks both against ``mnhs_graph``).
+optimal search does not (``tests/test_legs.py`` checks both against ``mnhs_graph``).
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from mnhs_taichi.mnhs import STOPS
+from mnhs_taichi.mnhs import _check
 
 
 @dataclass(frozen=True)
@@ -49,10 +49,7 @@ def mnhs_batch(weights: np.ndarray, coords: np.ndarray, source: int, target: int
                stop: str = "optimal") -> BatchResult:
     """MNHS from ``source`` to ``target`` on each graph of ``weights`` (B, N, N) px (inf = no edge),
     with the Euclidean heuristic from ``coords`` (B, N, 2) px."""
-    if not (isinstance(alpha, (int, np.integer)) and alpha >= 1):
-        raise ValueError(f"alpha (neurons) must be an integer >= 1, got {alpha!r}")
-    if stop not in STOPS:
-        raise ValueError(f"stop must be one of {STOPS}, got {stop!r}")
+    _check(alpha, stop)
     weights = np.asarray(weights, dtype=np.float64)
     count, n = weights.shape[:2]
     coords = np.asarray(coords, dtype=np.float64)

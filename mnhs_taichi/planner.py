@@ -92,7 +92,7 @@ class Planner:
         if self._restart_legs:
             self._restart_legs = False
             if self._seed_path() is None:
-                self.status = PlanStatus.NO_PATH if self.status is None else self.status
+                self.status = PlanStatus.NO_PATH   # step() returned above unless the status was None
                 self.notes.append("no seed path on the new grid for the long route")
                 return None
             self._start_legs(len(self._fallback) - 2, self.generations - self.generation)
