@@ -120,14 +120,14 @@ def prepare(args):
     import math
     from pathlib import Path
 
-    from mnhs_taichi import PlannerConfig, load_map, pathfile
-    from mnhs_taichi.planning import make_planner
+    from mnhs_taichi import PlannerConfig, load_map
+    from mnhs_taichi.maps import locate
+    from mnhs_taichi.output import pathfile
+    from mnhs_taichi.output.files import check_target
+    from mnhs_taichi.planners import make_planner
 
     project = Path(__file__).resolve().parent
-    path = Path(args.map)
-    if not path.exists() and not path.is_absolute() and len(path.parts) == 1 and (project / "maps" / path).exists():
-        path = project / "maps" / path
-    grid_map = load_map(path, invert=args.invert, unknown=args.unknown)
+    grid_map = load_map(locate(args.map), invert=args.invert, unknown=args.unknown)
     in_metres(args, grid_map)
     config = PlannerConfig(**{f.name: getattr(args, f.name) for f in dataclasses.fields(PlannerConfig)})
     args.seed = 0 if args.seed is None else args.seed
@@ -138,28 +138,14 @@ def prepare(args):
         raise BadInput(f"--speed must be a number of px/s in [{low:g}, {high:g}], got {args.speed:g}")
     if args.path_out is not None:
         pathfile.check_target(args.path_out, grid_map.has_scale)
-    out = checked_file("--out", args.out or project / "recordings" / f"{grid_map.name}.rrd", ".rrd")
+    out = check_target("--out", args.out or project / "recordings" / f"{grid_map.name}.rrd", (".rrd",), "a recording")
     planner = make_planner(grid_map, args.start, args.goal, config, seed=args.seed)
     return grid_map, config, planner, out
-
-
-def checked_file(flag: str, path, suffix: str):
-    """An output file the run may write: the right suffix, not a folder, in a folder that exists."""
-    what = "a recording" if suffix == ".rrd" else "a metrics file"
-    if path.suffix != suffix:
-        raise BadInput(f"{flag} {path}: {what} must end in {suffix}")
-    if path.exists() and not path.is_file():
-        raise BadInput(f"{flag} {path}: exists and is not a file")
-    if not path.parent.is_dir():
-        raise BadInput(f"{flag} {path}: folder {path.parent} does not exist")
-    return path
 
 
 def in_metres(args, grid_map) -> None:
     """Turn the metre options into the px ones (in ``args``), or say why they cannot be used."""
     import math
-
-    from mnhs_taichi.frames import cell_at
 
     given = [name for name in ("start_m", "goal_m", "radius_m", "speed_m") if getattr(args, name) is not None]
     if given and not grid_map.has_scale:
@@ -171,12 +157,7 @@ def in_metres(args, grid_map) -> None:
             continue
         if getattr(args, px_name) is not None:
             raise BadInput(f"--{px_name} and --{px_name}-m name the same point: give one")
-        x, y = grid_map.to_pixels([point])[0]
-        if not (0 <= x < grid_map.width and 0 <= y < grid_map.height):
-            (x0, y0), (x1, y1) = grid_map.to_world([[0, grid_map.height], [grid_map.width, 0]])
-            raise BadInput(f"--{px_name}-m {point[0]:g},{point[1]:g} is off the map (x in [{x0:g}, {x1:g}), "
-                           f"y in [{y0:g}, {y1:g}) m)")
-        setattr(args, px_name, cell_at((x, y)))
+        setattr(args, px_name, grid_map.world_cell(point, f"--{px_name}-m"))
     if args.radius_m is not None and args.radius:
         raise BadInput("--radius and --radius-m give the same radius: give one")
     for name, px_name, unit in (("radius_m", "radius", "m"), ("speed_m", "speed", "m/s")):
@@ -225,7 +206,7 @@ def planned(args, config, planner, recorder, interrupted: list):
         print(f"app.py: error: {error}", file=sys.stderr)
         return None, None
     from mnhs_taichi.events import Observers
-    from mnhs_taichi.progress import Progress
+    from mnhs_taichi.output.progress import Progress
 
     recorder.context["arch"] = arch
     progress = Progress(config.generations, enabled=not args.quiet and sys.stderr.isatty())
@@ -242,8 +223,9 @@ def run(argv, interrupted: list) -> int:
     """The run itself; ``interrupted`` becomes non-empty at the first Ctrl-C (see :func:`main`)."""
     from mnhs_taichi import EndpointError, MapError
     from mnhs_taichi.errors import ScenarioError
-    from mnhs_taichi.pathfile import PathFileError
-    from mnhs_taichi.recording import RecordingError, RerunRecorder
+    from mnhs_taichi.output.files import OutputError
+    from mnhs_taichi.output.pathfile import PathFileError
+    from mnhs_taichi.output.recording import RecordingError, RerunRecorder
 
     argv = list(sys.argv[1:] if argv is None else argv)
     try:
@@ -256,7 +238,8 @@ def run(argv, interrupted: list) -> int:
             scenario = None
             grid_map, config, planner, out = prepare(args)
             recorder = RerunRecorder(out, speed=args.speed)
-    except (BadInput, MapError, EndpointError, RecordingError, PathFileError, ScenarioError, ValueError) as error:
+    except (BadInput, MapError, EndpointError, RecordingError, PathFileError, ScenarioError, OutputError,
+            ValueError) as error:
         print(f"app.py: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     if scenario is not None:
@@ -272,11 +255,11 @@ def run(argv, interrupted: list) -> int:
     from mnhs_taichi.events import PlanStatus
 
     if args.path_out is not None:
-        from mnhs_taichi import pathfile
+        from mnhs_taichi.output import pathfile
 
         pathfile.write(args.path_out, result, grid_map)
     if not args.quiet:
-        from mnhs_taichi.summary import summary
+        from mnhs_taichi.output.summary import summary
 
         print(summary(grid_map, result, arch, out, args.path_out))
     if args.open:
@@ -289,15 +272,14 @@ def run(argv, interrupted: list) -> int:
 def prepare_scenario(args, argv: list[str]):
     """A --scenario run's input, checked before Taichi starts: the file, its map, its start and goal
     for the robot's radius, the output files. ``(scenario, grid_map, out, recorder)``."""
-    import os
-    import tempfile
     from pathlib import Path
 
-    from mnhs_taichi import load_map
+    from mnhs_taichi import Problem, load_map
     from mnhs_taichi.config import options
-    from mnhs_taichi.grid import connected, problem_grid
-    from mnhs_taichi.recording import SimRecorder
-    from mnhs_taichi.scenario import load_scenario
+    from mnhs_taichi.maps import MAPS
+    from mnhs_taichi.output.files import check_target
+    from mnhs_taichi.output.recording import SimRecorder
+    from mnhs_taichi.sim.scenario import load_scenario
 
     if args.scenario is None:
         raise BadInput("--metrics needs --scenario")
@@ -313,53 +295,40 @@ def prepare_scenario(args, argv: list[str]):
         raise BadInput(f"--seed must be an integer >= 0, got {args.seed}")
     project = Path(__file__).resolve().parent
     scenario = load_scenario(args.scenario)
-    grid_map = load_map(scenario.map_path(project / "maps"))
-    free, start, goal = problem_grid(grid_map.free, scenario.robot.radius, scenario.start, scenario.goal)
-    if not connected(free, start, goal):
+    problem = Problem.build(load_map(scenario.map_path(MAPS)), scenario.robot.radius, scenario.start, scenario.goal)
+    if not problem.reachable:
         raise BadInput(f"{args.scenario}: start and goal are not connected on the map (robot radius "
                        f"{scenario.robot.radius:g})")
     if args.metrics is not None:
-        checked_file("--metrics", args.metrics, ".json")
-        try:   # the folder must take the temporary file the metrics are written to
-            handle, probe = tempfile.mkstemp(prefix=f".{args.metrics.name}.", suffix=".tmp", dir=args.metrics.parent)
-            os.close(handle)
-            os.unlink(probe)
-        except OSError as error:
-            raise BadInput(f"--metrics {args.metrics}: cannot write in {args.metrics.parent}: {error.strerror}") from None
-    out = checked_file("--out", args.out or project / "recordings" / f"{scenario.name}.rrd", ".rrd")
-    return scenario, grid_map, out, SimRecorder(out, context={"replan": args.replan})
+        check_target("--metrics", args.metrics, (".json",), "a metrics file")
+    out = check_target("--out", args.out or project / "recordings" / f"{scenario.name}.rrd", (".rrd",), "a recording")
+    return scenario, problem, out, SimRecorder(out, context={"replan": args.replan})
 
 
-def run_scenario(args, scenario, grid_map, out, recorder, interrupted: list) -> int:
+def run_scenario(args, scenario, problem, out, recorder, interrupted: list) -> int:
     """Drive the scenario into the recording, write the metrics, say how it went."""
-    import json
-
     try:
         import mnhs_taichi
-        from mnhs_taichi.simulate import simulate
+        from mnhs_taichi.sim import Simulation, static_optimum
 
         if interrupted:
             raise KeyboardInterrupt
         recorder.context["arch"] = mnhs_taichi.init(args.arch)
-        result = simulate(scenario, grid_map, replanner=args.replan, seed=args.seed, observer=recorder,
-                          should_stop=lambda: bool(interrupted))
+        simulation = Simulation(scenario, replanner=args.replan, seed=args.seed, observer=recorder, problem=problem,
+                                lower_bound=static_optimum(problem))
+        result = simulation.run(should_stop=lambda: bool(interrupted))
         recorder.close()
     except BaseException:   # a second Ctrl-C included: the half-written recording goes
         recorder.abort()
         raise
-    metrics = result.metrics()
     if args.metrics is not None:
-        from mnhs_taichi.files import write_atomic
+        from mnhs_taichi.output.files import write_atomic
 
-        write_atomic(args.metrics, json.dumps(metrics))
+        write_atomic(args.metrics, result.to_json())
     if not args.quiet:
-        latency = {k: "-" if v is None else f"{v:.1f}" for k, v in metrics["replan_ms"].items()}
-        outcome = (f"reached the goal in {metrics['time_to_goal']:.2f} s" if result.reached
-                   else f"did not reach the goal in {scenario.time_limit:g} s")
-        print(f"{scenario.name} (re-planning {args.replan}, seed {result.seed}): {outcome} (lower bound "
-              f"{metrics['lower_bound_time']:.2f} s), {metrics['collisions']} collisions, {metrics['replans']} "
-              f"re-plans ({metrics['replans_found']} found a path), latency median {latency['median']} ms, "
-              f"p95 {latency['p95']} ms\nrecording: {out}" + (f"\nmetrics: {args.metrics}" if args.metrics else ""))
+        from mnhs_taichi.output.summary import sim_summary
+
+        print(sim_summary(result, result.metrics(), out, args.metrics))
     if interrupted:
         return EXIT_INTERRUPTED
     return EXIT_FOUND if result.reached and not result.contacts else EXIT_NO_PATH

@@ -32,7 +32,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from mnhs_taichi.movingai import read_scenarios
+from mnhs_taichi.maps.movingai import read_scenarios
 
 MOVINGAI = ROOT.parent / "shared" / "benchmarks" / "movingai"
 
@@ -50,7 +50,7 @@ class Problem:
 
 def problems(quick: bool) -> list[Problem]:
     from mnhs_taichi import load_map
-    from mnhs_taichi.grid import resolve_endpoints
+    from mnhs_taichi.maps.grid import resolve_endpoints
 
     out = []
     for name in PAPER_MAPS[:4] if quick else PAPER_MAPS:
@@ -74,7 +74,7 @@ def run_ours(problem, sight):
 
 def grid_mnhs(alpha):
     def run(problem, sight):
-        from mnhs_taichi.mnhs import mnhs_grid
+        from mnhs_taichi.search.mnhs import mnhs_grid
 
         found = mnhs_grid(problem.map.free, problem.start, problem.goal, alpha=alpha)
         return found.path + 0.5
@@ -196,7 +196,7 @@ def main() -> None:
     from mnhs_taichi import PlannerConfig, plan
     from mnhs_taichi.geometry import path_length, validate_path
     from mnhs_taichi.oracles.rectangles import NotRectangles, any_angle_optimum
-    from mnhs_taichi.visibility import TaichiSight
+    from mnhs_taichi.sight import TaichiSight
 
     try:
         from ompl import util as ou

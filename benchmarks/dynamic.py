@@ -2,10 +2,10 @@
 
     python benchmarks/dynamic.py [--seeds 20] [--baseline-seeds 20] [--jobs 2] [--scenarios crossing ...]
 
-The re-planners (``mnhs_taichi.simulate``): ``warm`` (ours: one engine kept all run long),
+The re-planners (``mnhs_taichi.sim.replanners``): ``warm`` (ours: one engine kept all run long),
 ``scratch`` (a new fused planner at every re-plan), ``grid`` (8-connected grid A*, MNHS alpha = 1,
 from the robot's cell at every re-plan). Seed s > 0 also shifts every obstacle's phase at random
-(``simulate.shifted``). ``--baseline-seeds`` runs the two baselines on the first seeds only (each of
+(``sim.world.shifted``). ``--baseline-seeds`` runs the two baselines on the first seeds only (each of
 their runs takes minutes on a 1000 x 1000 map). Each run is one process with Taichi on one thread;
 ``--jobs`` runs that many side by side (their latencies are then measured beside one another). Exits 1
 if any run collides.
@@ -33,7 +33,7 @@ REPLANNERS = ("warm", "scratch", "grid")
 
 def _scenario(name: str):
     from mnhs_taichi.maps import load_map
-    from mnhs_taichi.scenario import load_scenario
+    from mnhs_taichi.sim.scenario import load_scenario
 
     scenario = load_scenario(SCENARIOS / f"{name}.toml")
     return scenario, load_map(scenario.map_path(ROOT / "maps"))
@@ -51,7 +51,7 @@ def lower_bound(name: str) -> float:
 def one_run(task) -> dict:
     name, replanner, seed, bound = task
     import mnhs_taichi
-    from mnhs_taichi.simulate import simulate
+    from mnhs_taichi.sim import simulate
 
     mnhs_taichi.init("cpu", threads=1)
     scenario, grid_map = _scenario(name)

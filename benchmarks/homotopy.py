@@ -5,7 +5,7 @@ on the room and random maps of ``exact_optima.json``.
 
 For every row (or every K-th): the exact planner's path, the coarse-grid seed path the EA starts
 from (``seeding.seed_path``), and the default planner's reported path. Each is compared with the
-exact path by ``mnhs_taichi.homotopy.same_class`` (the loop they make winds around no obstacle). A
+exact path by ``mnhs_taichi.geometry.homotopy.same_class`` (the loop they make winds around no obstacle). A
 final path within 1e-6 of the optimum counts as optimal even in another class (a tie). Prints a
 markdown table and a summary.
 """
@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from mnhs_taichi import PlannerConfig, plan
-from mnhs_taichi.homotopy import obstacle_points, same_class
+from mnhs_taichi.geometry.homotopy import obstacle_points, same_class
 from mnhs_taichi.maps import load_map
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -43,8 +43,8 @@ def main(argv=None) -> int:
     rows = rows[::max(1, args.every)]
 
     import mnhs_taichi
-    from mnhs_taichi.seeding import seed_path
-    from mnhs_taichi.visibility import TaichiSight
+    from mnhs_taichi.engine.seeding import seed_path
+    from mnhs_taichi.sight import TaichiSight
 
     mnhs_taichi.init(arch="cpu")
     maps, points, sights, lines, tally = {}, {}, {}, [], {}

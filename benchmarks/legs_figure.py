@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from mnhs_taichi import PlannerConfig, load_map
-from mnhs_taichi.legs import leg_cuts
-from mnhs_taichi.planner import Planner
+from mnhs_taichi.engine.legs import leg_cuts
+from mnhs_taichi.engine.planner import Planner
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "movingai"

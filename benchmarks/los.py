@@ -60,8 +60,8 @@ def timed(fn, repeat: int) -> float:
 
 def converged_population(free, count, n, rng):
     """Points near the optimal path of complex_1 (via the planner's own seed), like a late generation."""
-    from mnhs_taichi.seeding import seed_path
-    from mnhs_taichi.visibility import TaichiSight
+    from mnhs_taichi.engine.seeding import seed_path
+    from mnhs_taichi.sight import TaichiSight
 
     source, target = np.array([0.5, 0.5]), np.array([999.5, 999.5])
     route = seed_path(TaichiSight(free), source, target).points
@@ -103,7 +103,7 @@ def main() -> None:
     spec.loader.exec_module(generate)
 
     import mnhs_taichi
-    from mnhs_taichi.grid import clearance
+    from mnhs_taichi.maps.grid import clearance
 
     running = mnhs_taichi.init(args.arch)
     from kernels.los import pair_visibility

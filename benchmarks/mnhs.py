@@ -17,11 +17,11 @@ ROOT = Path(__file__).resolve().parents[1]
 
 import numpy as np
 
-from mnhs_taichi.movingai import read_scenarios, tolerance
+from mnhs_taichi.maps.movingai import read_scenarios, tolerance
 
 MOVINGAI = ROOT.parent / "shared" / "benchmarks" / "movingai"
 from mnhs_taichi.maps import load_map
-from mnhs_taichi.mnhs import mnhs_grid
+from mnhs_taichi.search.mnhs import mnhs_grid
 
 MAPS = ["maze512-1-0", "maze512-4-0", "random512-10-0", "random512-25-0", "8room_000", "32room_000"]
 SQRT2 = math.sqrt(2.0)

@@ -27,8 +27,8 @@ import time
 from pathlib import Path
 
 from mnhs_taichi import PlannerConfig, plan
-from mnhs_taichi.files import write_atomic
-from mnhs_taichi.homotopy import obstacle_points, same_class
+from mnhs_taichi.output.files import write_atomic
+from mnhs_taichi.geometry.homotopy import obstacle_points, same_class
 from mnhs_taichi.maps import load_map
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from mnhs_taichi.visibility import TaichiSight
+from mnhs_taichi.sight import TaichiSight
 
 SQRT2 = math.sqrt(2.0)
 MOVES = [(1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),

@@ -1,5 +1,5 @@
 """Exact line of sight between lattice points, and one visibility-graph expansion per launch
-(the exact planner, ``mnhs_taichi/exact.py``).
+(the exact planner, ``mnhs_taichi/exact/corners.py``).
 
 Coordinates are integers: a point (x, y) px of a map padded with one obstacle cell on every side is
 ``(2 (x + 1), 2 (y + 1))``, so obstacle corners (lattice points) and cell centres (start, goal) are

@@ -3,7 +3,7 @@
 ``pair_visibility`` checks every point pair of every individual of an EA population in one kernel
 launch, parallel over the flattened (individual, pair) index; ``segments_free`` checks a batch of
 segments. Both walk the cells a segment meets exactly, strip by strip along its major axis (the
-float64 reference in ``mnhs_taichi/geometry.py`` is the same walk): touching an obstacle square
+float64 reference in ``mnhs_taichi/geometry/lines.py`` is the same walk): touching an obstacle square
 counts as blocked, so diagonal corner gaps are closed; nothing is sampled.
 
 Precision (float32): each segment is moved to local coordinates relative to the integer cell of its
@@ -166,7 +166,7 @@ def pair_visibility(free, points, clearance=None) -> np.ndarray:
     Entry [p, i, j] is the length of segment i-j of individual p when it is free, ``inf`` when it is
     blocked, 0 on the diagonal; symmetric. ``free``: (H, W) bool or uint8, nonzero = traversable.
     ``clearance`` (optional, (H, W) float32): each cell centre's Euclidean distance to the nearest
-    obstacle cell centre, the outside included (``mnhs_taichi.grid.clearance``); it lets the walk
+    obstacle cell centre, the outside included (``mnhs_taichi.maps.grid.clearance``); it lets the walk
     skip open space and never changes an answer.
     """
     _require_runtime()

@@ -10,7 +10,7 @@ from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 
-from mnhs_taichi.mnhs import STOPS
+from mnhs_taichi.search.mnhs import STOPS
 
 PLANNERS = ("ea", "mnhs", "exact")
 

@@ -1,4 +1,4 @@
-"""What the planners hand out: the problem, one snapshot per generation, search steps, the result.
+"""What the planners hand out: the start of a run, one snapshot per generation, search steps, the result.
 
 Observers (the recorder, a progress bar, a test) receive these and never reach into a planner. An
 observer implements any subset of :class:`Observer`'s methods; :class:`Observers` fans one
@@ -8,11 +8,14 @@ notification out to several.
 import enum
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from mnhs_taichi.config import PlannerConfig
+
+if TYPE_CHECKING:
+    from mnhs_taichi.problem import Problem
 
 
 class PlanStatus(enum.Enum):
@@ -38,28 +41,15 @@ class GenerationRecord:
 
 
 @dataclass(frozen=True)
-class Problem:
-    """What a planner solves, handed to the observers before the first generation.
+class RunStart:
+    """What the observers get before the first generation: the :class:`~mnhs_taichi.problem.Problem`,
+    the config, the run's integer ``seed`` (None when a Generator was handed in) and the effective
+    ``beta`` (0 for the planners that answer in one search)."""
 
-    ``free``: the grid planned on (obstacles grown by the radius); ``base_free``: the map as given.
-    ``start``, ``goal``: cells (x, y); ``source``, ``target``: the points (x, y) px planned between.
-    ``seed``: the run's integer seed, None when a Generator was handed in. ``unknown``: the map's
-    unknown cells (None: none); ``resolution`` m/px and ``origin`` (x, y) m where it has a scale.
-    """
-
-    free: np.ndarray
-    base_free: np.ndarray
-    start: tuple[int, int]
-    goal: tuple[int, int]
-    source: np.ndarray
-    target: np.ndarray
+    problem: "Problem"
     config: PlannerConfig
     seed: int | None
     beta: int
-    name: str
-    unknown: np.ndarray | None = None
-    resolution: float | None = None
-    origin: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -122,7 +112,7 @@ class PlanResult:
     def to_world(self, resolution: float, origin, height: int) -> np.ndarray:
         """``path`` in metres in a ROS map frame: ``resolution`` m/px, ``origin`` (x, y) m of the image's
         lower-left corner, an image ``height`` px tall (``frames.py``)."""
-        from mnhs_taichi.frames import px_to_world
+        from mnhs_taichi.maps.frames import px_to_world
 
         return px_to_world(self.path, resolution, origin, height)
 
@@ -130,7 +120,7 @@ class PlanResult:
 class Observer(Protocol):
     """What a planner calls; every method is optional."""
 
-    def on_start(self, problem: Problem) -> None: ...
+    def on_start(self, start: RunStart) -> None: ...
     def on_stage(self, stage: str, running: bool) -> None: ...   # "seed", "search", "refine"...
     def on_generation(self, snapshot: Snapshot) -> None: ...
     def on_search_step(self, frame: SearchFrame) -> None: ...

@@ -1,4 +1,5 @@
-"""The line-of-sight protocol the planner plugs in, and its float64 reference implementation.
+"""Line of sight behind one protocol: the seam through which the EA, the exact planner and the
+simulator ask whether segments are free.
 
 A backend answers two questions on one occupancy grid ``free`` (H, W) bool:
 
@@ -6,22 +7,50 @@ A backend answers two questions on one occupancy grid ``free`` (H, W) bool:
   segment i-j of individual p is blocked, 0 on the diagonal (one batch per generation);
 - ``segments(a, b)``: a, b (S, 2) px -> (S,) bool, True = free.
 
-:class:`~mnhs_taichi.visibility.TaichiSight` runs the kernels; :class:`ReferenceSight` runs the
-float64 rule of ``geometry.py`` behind the same protocol: exact, and slow (pure Python per segment).
+:class:`TaichiSight` runs the kernels (Taichi started lazily); :class:`ReferenceSight` runs the
+float64 rule of ``geometry`` behind the same protocol: exact, and slow (pure Python per segment).
 """
 
+from collections.abc import Callable
 from typing import Protocol
 
 import numpy as np
 
 from mnhs_taichi.geometry import segments_blocked
+from mnhs_taichi.maps.grid import clearance
+from mnhs_taichi.runtime import ensure_started
 
 
 class Sight(Protocol):
+    """A line-of-sight backend on one grid. ``for_problem(problem)`` (optional) gives the same kind
+    of backend, with the same settings, on another problem's grid."""
+
     free: np.ndarray
 
     def pairs(self, points: np.ndarray) -> np.ndarray: ...
     def segments(self, a: np.ndarray, b: np.ndarray) -> np.ndarray: ...
+
+
+def sight_factory(sight=None) -> Callable:
+    """The line-of-sight seam: a function ``problem -> backend`` for whatever a caller handed in.
+
+    ``None``: :class:`TaichiSight` on the problem's grown grid with its clearance field. A backend
+    (an object with ``pairs``): itself while the grid is its own; on another grid its
+    ``for_problem(problem)``, or, for a backend without one, its class called with the grid. A
+    callable: a factory ``problem -> backend`` as it is."""
+    if sight is None:
+        return TaichiSight.for_problem
+    if hasattr(sight, "pairs"):
+        def reuse(problem):
+            if np.array_equal(sight.free, problem.grown):
+                return sight
+            rebuild = getattr(sight, "for_problem", None)
+            return rebuild(problem) if rebuild is not None else type(sight)(problem.grown)
+
+        return reuse
+    if callable(sight):
+        return sight
+    raise TypeError(f"sight must be None, a backend with pairs() and segments(), or a factory, got {sight!r}")
 
 
 class ReferenceSight:
@@ -29,6 +58,10 @@ class ReferenceSight:
 
     def __init__(self, free: np.ndarray):
         self.free = np.ascontiguousarray(free, dtype=bool)
+
+    @classmethod
+    def for_problem(cls, problem) -> "ReferenceSight":
+        return cls(problem.grown)
 
     def pairs(self, points: np.ndarray) -> np.ndarray:
         points = np.asarray(points, dtype=np.float32)
@@ -45,3 +78,31 @@ class ReferenceSight:
 
     def segments(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return ~segments_blocked(self.free, a, b)
+
+
+class TaichiSight:
+    """Line of sight on the grid ``free`` (H, W) bool, True = traversable, by the Taichi kernels."""
+
+    def __init__(self, free: np.ndarray, clearance_field: np.ndarray | None = None):
+        """``clearance_field``: a lower bound of ``grid.clearance(free)`` the caller has cheaper (a
+        simulator that redraws only what moved); the walk skips less where it is lower."""
+        ensure_started()
+        from kernels import los
+
+        self._los = los
+        self.free = np.ascontiguousarray(free, dtype=bool)
+        self.clearance = clearance(self.free) if clearance_field is None else np.ascontiguousarray(
+            clearance_field, dtype=np.float32)
+
+    @classmethod
+    def for_problem(cls, problem) -> "TaichiSight":
+        """On the problem's grown grid, skipping open space by the problem's clearance field."""
+        return cls(problem.grown, clearance_field=problem.clearance)
+
+    def pairs(self, points: np.ndarray) -> np.ndarray:
+        """points float32 (P, N, 2) px -> (P, N, N) float32 lengths, inf where blocked."""
+        return self._los.pair_visibility(self.free, points, clearance=self.clearance)
+
+    def segments(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """a, b (S, 2) px -> (S,) bool, True = free."""
+        return self._los.segments_free(self.free, a, b, clearance=self.clearance)

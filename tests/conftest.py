@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mnhs_taichi.movingai import tolerance as movingai_tolerance  # noqa: F401  (re-exported)
+from mnhs_taichi.maps.movingai import tolerance as movingai_tolerance  # noqa: F401  (re-exported)
 
 PROJECT = Path(__file__).resolve().parents[1]
 MOVINGAI = PROJECT / "tests" / "data" / "movingai"   # a copy of ../shared/benchmarks/movingai

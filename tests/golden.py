@@ -72,8 +72,8 @@ def plan_cases():
 
 
 def scenario_case(name: str) -> dict:
-    from mnhs_taichi.scenario import load_scenario
-    from mnhs_taichi.simulate import simulate
+    from mnhs_taichi.sim.scenario import load_scenario
+    from mnhs_taichi.sim import simulate
     from mnhs_taichi import load_map
 
     scenario = load_scenario(PROJECT / "maps" / "scenarios" / f"{name}.toml")

@@ -192,7 +192,7 @@ def test_ctrl_c_stops_after_the_generation_and_keeps_a_valid_recording(tmp_path)
 
 
 def test_a_failed_run_never_replaces_an_earlier_recording(tmp_path):
-    from mnhs_taichi.recording import RerunRecorder
+    from mnhs_taichi.output.recording import RerunRecorder
 
     out = tmp_path / "keep.rrd"
     out.write_bytes(b"an earlier good recording")

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mnhs_taichi import ea
+from mnhs_taichi.engine import ea
 
 
 @pytest.fixture

@@ -13,7 +13,7 @@ from mnhs_taichi import GridMap, Planner, PlannerConfig, PlanStatus, ReferenceSi
 from mnhs_taichi.config import ConfigError
 from mnhs_taichi.events import Snapshot
 from mnhs_taichi.geometry import segment_blocked, validate_path
-from mnhs_taichi.grid import EndpointError
+from mnhs_taichi.maps.grid import EndpointError
 
 pytestmark = pytest.mark.usefixtures("taichi_cpu")
 SMALL = PlannerConfig(population=24, generations=10)

@@ -15,7 +15,7 @@ from rrd import blueprint_views, read_recording
 from mnhs_taichi import PlannerConfig, PlanStatus, plan
 from mnhs_taichi.exact import CornerGraph
 from mnhs_taichi.geometry import keeps_clearance, path_length, validate_path
-from mnhs_taichi.movingai import parse_map
+from mnhs_taichi.maps.movingai import parse_map
 from mnhs_taichi.oracles.rectangles import any_angle_optimum
 
 EXACT = PlannerConfig(planner="exact")
@@ -212,7 +212,7 @@ def test_an_interrupt_stops_the_search(taichi_cpu):
         polls.append(1)
         return True
 
-    from mnhs_taichi.planning import make_planner
+    from mnhs_taichi.planners import make_planner
 
     result = make_planner(free, (0, 0), (79, 79), EXACT).run(should_stop=stop)
     assert result.status is PlanStatus.INTERRUPTED and not result.feasible and polls
@@ -220,7 +220,7 @@ def test_an_interrupt_stops_the_search(taichi_cpu):
 
 def test_a_batch_with_more_edges_than_room_is_split(taichi_cpu, monkeypatch):
     from kernels import corners
-    from mnhs_taichi import exact
+    from mnhs_taichi.exact import corners as exact
 
     free = np.ones((60, 80), dtype=bool)
     free[5:55:9, 6:76:9] = False   # 48 single cells, 192 corners that mostly see each other

@@ -14,7 +14,7 @@ from mnhs_taichi.geometry import (
     segments_blocked,
     validate_path,
 )
-from mnhs_taichi.grid import EndpointError, clearance, inflate, resolve_endpoints
+from mnhs_taichi.maps.grid import EndpointError, clearance, inflate, resolve_endpoints
 
 
 def grid(text: str) -> np.ndarray:
@@ -249,7 +249,7 @@ def test_endpoint_inside_the_robot_radius_says_so():
 
 
 def test_nearest_free_cell_window_search_equals_a_full_scan():
-    from mnhs_taichi.grid import nearest_free_cell
+    from mnhs_taichi.maps.grid import nearest_free_cell
 
     rng = np.random.default_rng(12)
     for _ in range(300):
@@ -283,7 +283,7 @@ def bfs_reachable(free: np.ndarray, a, b) -> bool:
 
 
 def test_connected_equals_a_breadth_first_search():
-    from mnhs_taichi.grid import connected
+    from mnhs_taichi.maps.grid import connected
 
     rng = np.random.default_rng(12)
     for _ in range(150):

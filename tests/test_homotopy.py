@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mnhs_taichi.homotopy import obstacle_points, same_class, winding
+from mnhs_taichi.geometry.homotopy import obstacle_points, same_class, winding
 
 
 @pytest.fixture

@@ -11,12 +11,12 @@ from conftest import MOVINGAI
 
 from mnhs_taichi import PlannerConfig, load_map, plan
 from mnhs_taichi.config import make_rng
-from mnhs_taichi.fitness import Scorer
+from mnhs_taichi.engine.fitness import Scorer
 from mnhs_taichi.geometry import path_length, validate_path
-from mnhs_taichi.legs import LEG, Corners, Legs, leg_cuts
-from mnhs_taichi.mnhs import mnhs_graph
-from mnhs_taichi.mnhs_batch import gaps, mnhs_batch
-from mnhs_taichi.planner import Planner
+from mnhs_taichi.engine.legs import LEG, Corners, Legs, leg_cuts
+from mnhs_taichi.search.mnhs import mnhs_graph
+from mnhs_taichi.search.batch import gaps, mnhs_batch
+from mnhs_taichi.engine.planner import Planner
 
 
 def random_graphs(rng, count, n, blocked):
@@ -166,8 +166,8 @@ def test_refine_returns_only_a_path_the_float64_check_accepts(taichi_cpu):
     # A real EA path on 8room_000 (scenario 1939, seed 0) whose refinement once produced a corner cut
     # that grazes an obstacle corner to within rounding: a piece of a free segment that fails the
     # float64 check. With the check handed in, refine returns the latest round that passes it.
-    from mnhs_taichi.refine import refine
-    from mnhs_taichi.visibility import TaichiSight
+    from mnhs_taichi.engine.refine import refine
+    from mnhs_taichi.sight import TaichiSight
 
     m = load_map(MOVINGAI / "8room_000.map")
     path = np.load(MOVINGAI.parent / "refine_grazing_8room_1939.npy")

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mnhs_taichi.geometry import segments_blocked
-from mnhs_taichi.grid import clearance
+from mnhs_taichi.maps.grid import clearance
 
 pytestmark = pytest.mark.usefixtures("taichi_cpu")
 

@@ -9,8 +9,8 @@ from conftest import movingai_tolerance, random_grid
 
 from mnhs_taichi.demos import figure1
 from mnhs_taichi.maps import load_map
-from mnhs_taichi.mnhs import SearchStatus, mnhs_graph, mnhs_grid
-from mnhs_taichi.movingai import read_scenarios
+from mnhs_taichi.search.mnhs import SearchStatus, mnhs_graph, mnhs_grid
+from mnhs_taichi.maps.movingai import read_scenarios
 
 
 def dijkstra(adj: np.ndarray, source: int) -> np.ndarray:
@@ -220,19 +220,16 @@ def test_grid_costs_equal_the_published_moving_ai_optima(movingai, name):
 
 
 @pytest.mark.parametrize("connectivity,heuristic", [(8, "euclidean"), (4, "euclidean"), (8, "squared")])
-def test_the_specialised_a_star_loop_is_the_general_core(monkeypatch, connectivity, heuristic):
-    import mnhs_taichi.mnhs as module
-
+def test_the_specialised_a_star_loop_is_the_general_core(connectivity, heuristic):
     rng = np.random.default_rng(3)
     found = 0
     for _ in range(6):
         free = rng.random((40, 50)) >= 0.3
         free[0, 0] = free[-1, -1] = True
         runs = []
-        for specialised in (True, False):
-            monkeypatch.setattr(module, "SPECIALISED_A_STAR", specialised)
+        for core in ("auto", "general"):
             runs.append(mnhs_grid(free, (0, 0), (49, 39), alpha=1, connectivity=connectivity,
-                                  heuristic=heuristic, record=True))
+                                  heuristic=heuristic, record=True, core=core))
         fast, core = runs
         assert fast.status == core.status and fast.cost == core.cost and fast.expanded == core.expanded
         assert np.array_equal(fast.path, core.path) and np.array_equal(fast.order, core.order)

@@ -9,10 +9,10 @@ from maps_fixture import paper_map
 
 from mnhs_taichi import GridMap, PlannerConfig, PlanStatus, load_map, plan
 from mnhs_taichi.config import ConfigError
-from mnhs_taichi.fitness import Scorer
+from mnhs_taichi.engine.fitness import Scorer
 from mnhs_taichi.geometry import path_clearance, path_length, validate_path
-from mnhs_taichi.grid import EndpointError, cell_centre, inflate
-from mnhs_taichi.movingai import read_scenarios
+from mnhs_taichi.maps.grid import EndpointError, cell_centre, inflate
+from mnhs_taichi.maps.movingai import read_scenarios
 from mnhs_taichi.oracles.rectangles import any_angle_optimum
 
 pytestmark = pytest.mark.usefixtures("taichi_cpu")
@@ -52,7 +52,7 @@ def test_the_maze_is_solved_by_default_with_a_grown_beta():
     assert_valid(m.free, result)
     assert result.beta > 5
     # An any-angle path through the maze is shorter than the 8-connected grid optimum.
-    from mnhs_taichi.mnhs import mnhs_grid
+    from mnhs_taichi.search.mnhs import mnhs_grid
 
     grid = mnhs_grid(m.free, result.start, result.goal, alpha=1)
     assert result.length < grid.cost
@@ -179,7 +179,7 @@ def test_grid_planner_returns_the_octile_path():
     m = GridMap(free=paper_map("far_gap")[::4, ::4].copy())
     result = plan(m, config=PlannerConfig(planner="mnhs", alpha=1))
     assert_valid(m.free, result)
-    from mnhs_taichi.mnhs import mnhs_grid
+    from mnhs_taichi.search.mnhs import mnhs_grid
 
     search = mnhs_grid(m.free, result.start, result.goal, alpha=1)
     assert result.expanded == search.expanded > 0
@@ -200,6 +200,6 @@ def test_committed_maps_match_their_generator_and_figure1_is_solved():
     result = plan(m, seed=0)
     assert_valid(m.free, result, result.start, result.goal)
     # An any-angle path is never longer than the 8-connected grid optimum between the same cells.
-    from mnhs_taichi.mnhs import mnhs_grid
+    from mnhs_taichi.search.mnhs import mnhs_grid
 
     assert result.length <= mnhs_grid(m.free, result.start, result.goal, alpha=1).cost

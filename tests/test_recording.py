@@ -8,7 +8,7 @@ from maps_fixture import paper_map
 from rrd import blueprint_views, component, read_recording, recording_ids
 
 from mnhs_taichi import PlannerConfig, plan
-from mnhs_taichi.recording import RecordingError, RerunRecorder
+from mnhs_taichi.output.recording import RecordingError, RerunRecorder
 
 pytestmark = pytest.mark.usefixtures("taichi_cpu")
 

@@ -13,9 +13,9 @@ from cli import run_app
 from conftest import PROJECT
 
 from mnhs_taichi import MapError, PlannerConfig, load_map, plan
-from mnhs_taichi.frames import px_to_world, world_to_px
+from mnhs_taichi.maps.frames import px_to_world, world_to_px
 from mnhs_taichi.geometry import validate_path
-from mnhs_taichi.grid import resolve_endpoints
+from mnhs_taichi.maps.grid import resolve_endpoints
 
 LEVELS = np.arange(256, dtype=np.uint8).reshape(16, 16)   # every gray level once
 
@@ -99,7 +99,7 @@ def test_the_default_route_on_a_map_with_unknown_corners_is_connected_and_in_the
     lab = load_map(PROJECT / "maps" / "lab.yaml")
     start, goal = resolve_endpoints(lab.free)
     assert not lab.free[0, 0] and lab.free[start[1], start[0]] and lab.free[goal[1], goal[0]]
-    from mnhs_taichi.grid import connected, free_region
+    from mnhs_taichi.maps.grid import connected, free_region
 
     assert connected(lab.free, start, goal) and free_region(lab.free)[start[1], start[0]]
     # Nearest the corners within that region: no cell of it is closer to the top-left corner.

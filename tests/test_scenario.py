@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from mnhs_taichi.collision import contacts, first_contact, map_contact, obstacle_contact
-from mnhs_taichi.scenario import Obstacle, ScenarioError, load_scenario
+from mnhs_taichi.sim.collision import contacts, first_contact, map_contact, obstacle_contact
+from mnhs_taichi.sim.scenario import Obstacle, ScenarioError, load_scenario
 
 GOOD = """
 map = "complex_1.png"

@@ -13,13 +13,20 @@ from rrd import read_recording
 from test_scenario import _gap
 
 from mnhs_taichi import PlannerConfig
-from mnhs_taichi.collision import map_contact, obstacle_contact
+from mnhs_taichi.sim.collision import map_contact, obstacle_contact
 from mnhs_taichi.events import PlanStatus
 from mnhs_taichi.geometry import path_length, validate_path
-from mnhs_taichi.grid import clearance, inflate
-from mnhs_taichi.planner import Planner
-from mnhs_taichi.scenario import Obstacle, Robot
-from mnhs_taichi.simulate import MARGIN, Occupancy, choose_move, detours, sense, shifted, zones
+from mnhs_taichi.maps.grid import clearance, inflate
+from mnhs_taichi.engine.planner import Planner
+from mnhs_taichi.sim.scenario import Obstacle, Robot
+from mnhs_taichi.problem import Problem
+from mnhs_taichi.sim.config import SimConfig
+from mnhs_taichi.sim.controller import choose_move
+from mnhs_taichi.sim.occupancy import Occupancy
+from mnhs_taichi.sim.replanners import detours
+from mnhs_taichi.sim.world import sense, shifted, zones
+
+MARGIN = SimConfig().margin
 
 CROSSING = """
 map = "{map}"
@@ -104,18 +111,17 @@ def test_the_grown_grid_blocks_all_that_inflating_the_zones_would(taichi_cpu):
     radius = 2.5
     obstacles = [disc([[40, 90], [120, 90]], 30.0, 6.0), disc([[100, 20]], 0.0, 4.0),
                  Obstacle(shape="box", path=np.array([[70.0, 70.0], [70.0, 110.0]]), speed=20.0, size=(12.0, 5.0))]
-    occupancy = Occupancy(static, radius, keep_clear=6.0)
+    occupancy = Occupancy(Problem.build(static, radius, (12, 100)), keep_clear=6.0, cap=SimConfig().clearance_cap)
     for t in rng.uniform(0, 5, size=4):
         position = np.array([12.3, 100.7])
-        zone = zones(sense(obstacles, t), 0.25)
-        free, grown = occupancy.at(zone, position)
+        zone = zones(sense(obstacles, t), 0.25, MARGIN)
+        free, grown, field = occupancy.at(zone, position)
         reference = inflate(free, radius)
         carved = np.zeros_like(free)
         x, y = int(position[0]), int(position[1])
         carved[y - 1:y + 2, x - 1:x + 2] = True
         assert not np.any(grown & ~reference & ~carved)
         # The clearance field handed to the kernel never overstates the exact one.
-        _, field = occupancy.last
         assert np.all(field <= clearance(grown) + 1e-4)
         # Every zone's own centre is blocked in both grids (none is near the robot).
         for centre in zone.centre:
@@ -126,7 +132,7 @@ def test_the_grown_grid_blocks_all_that_inflating_the_zones_would(taichi_cpu):
 
 def test_zones_cover_the_predicted_sweep():
     moving = disc([[20, 50], [180, 50]], 60.0, 7.0)
-    zone = zones(sense([moving], 0.0), 0.5)
+    zone = zones(sense([moving], 0.0), 0.5, MARGIN)
     for s in np.linspace(0.0, 0.5, 101):
         centre = moving.position(s)
         # The whole disc at time s lies inside one of the zone's shapes.
@@ -135,7 +141,7 @@ def test_zones_cover_the_predicted_sweep():
 
 def test_detours_go_round_each_zone_on_both_sides():
     plan = np.array([[10.0, 50.0], [190.0, 50.0]])
-    zone = zones(sense([disc([[100, 52]], 0.0, 8.0), disc([[150, 90]], 0.0, 5.0)], 0.0), 0.25)
+    zone = zones(sense([disc([[100, 52]], 0.0, 8.0), disc([[150, 90]], 0.0, 5.0)], 0.0), 0.25, MARGIN)
     ways = detours(plan, zone, radius=3.0)
     assert len(ways) == 1   # the second disc is clear of the plan
     way = ways[0]
@@ -146,7 +152,7 @@ def test_detours_go_round_each_zone_on_both_sides():
 
 
 def test_another_seed_shifts_the_traffic_reproducibly(tmp_path):
-    from mnhs_taichi.scenario import load_scenario
+    from mnhs_taichi.sim.scenario import load_scenario
 
     (tmp_path / "s.toml").write_text(CROSSING.format(map="x.png"))
     scenario = load_scenario(tmp_path / "s.toml")
@@ -229,8 +235,8 @@ def dense_gap(trajectory, scenario) -> float:
 @pytest.mark.slow
 def test_a_short_simulation_reaches_the_goal_without_contact(taichi_cpu, crossing):
     from mnhs_taichi.maps import load_map
-    from mnhs_taichi.scenario import load_scenario
-    from mnhs_taichi.simulate import simulate
+    from mnhs_taichi.sim.scenario import load_scenario
+    from mnhs_taichi.sim import simulate
 
     scenario = load_scenario(crossing / "crossing.toml")
     grid_map = load_map(scenario.map_path())
@@ -254,10 +260,10 @@ def test_a_short_simulation_reaches_the_goal_without_contact(taichi_cpu, crossin
 
 def test_with_no_obstacles_the_robot_drives_the_straight_line_at_top_speed(taichi_cpu, crossing):
     from mnhs_taichi.maps import load_map
-    from mnhs_taichi.scenario import load_scenario
-    from mnhs_taichi.simulate import simulate
+    from mnhs_taichi.sim.scenario import load_scenario
+    from mnhs_taichi.sim import simulate
 
-    assert len(zones(sense([], 0.0), 0.25)) == 0
+    assert len(zones(sense([], 0.0), 0.25, MARGIN)) == 0
     (crossing / "empty.toml").write_text(CROSSING.format(map="corridor.png").split("[[obstacles]]")[0])
     scenario = load_scenario(crossing / "empty.toml")
     result = simulate(scenario, load_map(scenario.map_path()))

@@ -169,7 +169,7 @@ def test_arch_gpu_never_reports_a_software_rasteriser_as_a_gpu():
 
 
 def test_progress_shows_every_long_stage_on_a_terminal_and_nothing_elsewhere(capsys):
-    from mnhs_taichi.progress import Progress
+    from mnhs_taichi.output.progress import Progress
 
     shown = Progress(total=3, enabled=True)
     for stage in ("seed", "search", "refine"):
@@ -186,12 +186,13 @@ def test_progress_shows_every_long_stage_on_a_terminal_and_nothing_elsewhere(cap
 
 
 def test_small_output_defects(maps, tmp_path):
-    from mnhs_taichi.seeding import grown_beta
+    from mnhs_taichi.engine.seeding import waypoints
 
-    beta, note = grown_beta(PlannerConfig(), 1440)
-    assert beta == 64 and "more than beta_max = 64" in note and "to fit" not in note
-    beta, note = grown_beta(PlannerConfig(), 29)
-    assert beta == 37 and note == "beta grown from 5 to 37 to fit the seed path's 29 waypoints"
+    one_graph = PlannerConfig(legs=False)
+    beta, leg_wise, note = waypoints(one_graph, 1440)
+    assert beta == 64 and not leg_wise and "more than beta_max = 64" in note and "to fit" not in note
+    beta, leg_wise, note = waypoints(one_graph, 29)
+    assert beta == 37 and not leg_wise and note == "beta grown from 5 to 37 to fit the seed path's 29 waypoints"
     done = run_app("--map", maps / "block.png", "--generations", 1, "--population", 8, "--out", tmp_path / "one.rrd")
     assert done.returncode == 0 and "1 generation x 8 individuals" in done.stdout
 

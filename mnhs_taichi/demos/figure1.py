@@ -11,7 +11,7 @@ import argparse
 
 import numpy as np
 
-from mnhs_taichi.mnhs import SearchResult, mnhs_grid
+from mnhs_taichi.search.mnhs import SearchResult, mnhs_grid
 
 MAZE = """\
 1 1 1 1 1 1 1 1 1 1

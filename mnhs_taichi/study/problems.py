@@ -11,7 +11,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from mnhs_taichi.files import write_atomic
+from mnhs_taichi.output.files import write_atomic
 from mnhs_taichi.maps import GridMap, load_map
 
 MAPS = Path(__file__).resolve().parents[2] / "maps"

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from optuna.trial import TrialState
 
-from mnhs_taichi.files import write_atomic
+from mnhs_taichi.output.files import write_atomic
 from mnhs_taichi.study import space
 from mnhs_taichi.study.runner import families, mean
 

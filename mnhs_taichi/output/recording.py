@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mnhs_taichi.geometry.polyline import arc_lengths, points_at
+
 OBSTACLE, INFLATED, UNKNOWN, FREE = 35, 120, 180, 238
 COLOURS = {
     "population": (90, 140, 255, 110),
@@ -110,22 +112,23 @@ class RerunRecorder:
         self.radius = 0.0
         self.scale = 1.0
 
-    def on_start(self, problem) -> None:
+    def on_start(self, start) -> None:
         rr, rec = self.rr, self.rec
-        rec.send_blueprint(blueprint(problem.config.planner), make_active=True, make_default=True)
-        self.radius = float(problem.config.radius)
+        problem, grid_map = start.problem, start.problem.map
+        rec.send_blueprint(blueprint(start.config.planner), make_active=True, make_default=True)
+        self.radius = float(problem.radius)
         # Markers are sized for the paper's 1000 px maps and scale with the map, so they stay legible.
-        self.scale = float(np.clip(max(problem.free.shape) / 1000.0, 0.25, 8.0))
-        rec.log("map", rr.Image(map_image(problem.base_free, problem.free, problem.unknown)), static=True)
+        self.scale = float(np.clip(max(problem.shape) / 1000.0, 0.25, 8.0))
+        rec.log("map", rr.Image(map_image(problem.free, problem.grown, grid_map.unknown)), static=True)
         rec.log("map/start", rr.Points2D([problem.source], radii=[8.0 * self.scale], colors=[COLOURS["start"]],
                                          labels=["start"]), static=True)
         rec.log("map/goal", rr.Points2D([problem.target], radii=[8.0 * self.scale], colors=[COLOURS["goal"]],
                                         labels=["goal"]), static=True)
-        config = {"map": problem.name, "seed": problem.seed, "start": list(problem.start),
-                  "goal": list(problem.goal), "effective_beta": problem.beta, **asdict(problem.config),
+        config = {"map": grid_map.name, "seed": start.seed, "start": list(problem.start),
+                  "goal": list(problem.goal), "effective_beta": start.beta, **asdict(start.config),
                   "speed": self.speed, **self.context}
-        if problem.resolution is not None:
-            config.update(resolution=problem.resolution, origin=list(problem.origin))
+        if grid_map.resolution is not None:
+            config.update(resolution=grid_map.resolution, origin=list(grid_map.origin))
         text = "```json\n" + json.dumps(config, indent=2) + "\n```"
         rec.log("config", rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN), static=True)
 
@@ -168,13 +171,12 @@ class RerunRecorder:
         """The robot, a disc of the robot radius, drives ``path`` at ``speed`` px/s on ``sim_time``
         only (one column, stamped with no other timeline)."""
         rr = self.rr
-        steps = np.hypot(*np.diff(path, axis=0).T)
-        along = np.concatenate([[0.0], np.cumsum(steps)])
+        along = arc_lengths(path)
         duration = along[-1] / self.speed
         frames = int(min(MAX_SIM_FRAMES, max(2, math.ceil(duration * SIM_FPS) + 1)))
         times = np.linspace(0.0, duration, frames)
         distance = times * self.speed
-        xy = np.stack([np.interp(distance, along, path[:, 0]), np.interp(distance, along, path[:, 1])], axis=1)
+        xy = points_at(path, distance, along)
         radius = max(self.radius, 4.0 * self.scale)
         self.rec.send_columns(
             "map/robot", indexes=[rr.TimeColumn("sim_time", duration=times)],
@@ -215,7 +217,7 @@ def sim_blueprint():
 
 
 class SimRecorder(RerunRecorder):
-    """Observer of :func:`~mnhs_taichi.simulate.simulate` on timeline ``sim_time`` (SPEC, "Dynamic
+    """Observer of a :class:`~mnhs_taichi.sim.simulation.Simulation` on timeline ``sim_time`` (SPEC, "Dynamic
     scenarios"): ``world/map`` (static), ``world/obstacles`` (each tick), ``world/robot``,
     ``world/plan``, ``world/trail``, ``events`` (re-plans, waits, steps aside), ``sim/clearance``
     (px from the robot disc to the nearest obstacle or wall) and ``sim/replan_ms``. ``close`` and
@@ -223,17 +225,14 @@ class SimRecorder(RerunRecorder):
 
     TRAIL_EVERY = 5   # ticks between two trail updates
 
-    def on_sim_start(self, scenario, grid_map) -> None:
-        from mnhs_taichi.grid import inflate
-
+    def on_sim_start(self, start) -> None:
         rr, rec = self.rr, self.rec
+        scenario, problem = start.scenario, start.problem
         rec.send_blueprint(sim_blueprint(), make_active=True, make_default=True)
         self.radius = float(scenario.robot.radius)
-        self.free = grid_map.free
         self.trail: list = []
-        self.scale = float(np.clip(max(grid_map.free.shape) / 1000.0, 0.25, 8.0))
-        image = map_image(grid_map.free, inflate(grid_map.free, self.radius), grid_map.unknown)
-        rec.log("world/map", rr.Image(image), static=True)
+        self.scale = float(np.clip(max(problem.shape) / 1000.0, 0.25, 8.0))
+        rec.log("world/map", rr.Image(map_image(problem.free, problem.grown, problem.map.unknown)), static=True)
         for name, cell in (("start", scenario.start), ("goal", scenario.goal)):
             rec.log(f"world/{name}", rr.Points2D([np.add(cell, 0.5)], radii=[6.0 * self.scale],
                                                  colors=[COLOURS[name]], labels=[name]), static=True)
@@ -243,11 +242,10 @@ class SimRecorder(RerunRecorder):
         rec.log("config", rr.TextDocument("```json\n" + json.dumps(config, indent=2) + "\n```",
                                           media_type=rr.MediaType.MARKDOWN), static=True)
 
-    def on_tick(self, t, position, sensed, plan) -> None:
-        from mnhs_taichi.geometry import path_clearance
-
+    def on_tick(self, tick) -> None:
         rr, rec = self.rr, self.rec
-        rec.set_time("sim_time", duration=float(t))
+        sensed, position, plan = tick.sensed, tick.position, tick.plan
+        rec.set_time("sim_time", duration=float(tick.t))
         discs = np.all(sensed.half == 0, axis=1)
         rec.log("world/obstacles/discs", rr.Points2D(sensed.centre[discs], radii=sensed.rho[discs],
                                                      colors=[COLOURS["obstacle"]]))
@@ -261,11 +259,7 @@ class SimRecorder(RerunRecorder):
         if len(self.trail) % self.TRAIL_EVERY == 1:
             rec.log("world/trail", rr.LineStrips2D([np.asarray(self.trail)], radii=1.0 * self.scale,
                                                    colors=[COLOURS["trail"]]))
-        offset = np.abs(np.asarray(position) - sensed.centre) - sensed.half
-        gaps = np.hypot(*np.maximum(offset, 0.0).T) - sensed.rho
-        nearest = min(float(gaps.min()) if len(gaps) else math.inf,
-                      path_clearance(self.free, np.asarray([position]), reach=100.0))
-        rec.log("sim/clearance", rr.Scalars([min(nearest, 100.0) - self.radius]))
+        rec.log("sim/clearance", rr.Scalars([tick.clearance]))
 
     def on_event(self, t, text) -> None:
         self.rec.set_time("sim_time", duration=float(t))

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mnhs_taichi.scenario import Obstacle
+from mnhs_taichi.sim.scenario import Obstacle
 
 
 @dataclass(frozen=True)

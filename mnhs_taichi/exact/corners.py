@@ -3,7 +3,7 @@
 A shortest path among the obstacle squares bends only at convex obstacle corners: lattice points
 with exactly one of their four cells blocked (SPEC, "Engine"). So the optimum is a shortest path on
 the visibility graph of those corners, the start and the goal, found here by MNHS with one neuron
-(A*, ``mnhs_core``) under the Euclidean heuristic, which is consistent on that graph.
+(A*, ``search.core``) under the Euclidean heuristic, which is consistent on that graph.
 
 The graph is never built. Expanding a node is one launch of ``kernels/corners.py`` over every node
 at once, which keeps an edge only when it is
@@ -18,7 +18,7 @@ the cheap tests first, so the line-of-sight walk runs only for the few candidate
 
 The optimum touches the corners it bends at. The path reported moves each of its corners, and every
 corner its segments touch on the way, ``CORNER_OFFSET`` px diagonally away from the corner's
-obstacle cell; that path then passes the strict float64 rule (touching blocked) of ``geometry.py``
+obstacle cell; that path then passes the strict float64 rule (touching blocked) of ``geometry``
 and is at most ``2 CORNER_OFFSET`` px per corner longer than the optimum.
 """
 
@@ -28,9 +28,9 @@ import math
 
 import numpy as np
 
-from mnhs_taichi.grid import cell_centre, clearance
-from mnhs_taichi.gridplan import SearchPlanner
-from mnhs_taichi.mnhs_core import SearchInterrupted
+from mnhs_taichi.maps.grid import cell_centre, clearance
+from mnhs_taichi.engine.oneshot import SearchPlanner
+from mnhs_taichi.search.core import SearchInterrupted
 from mnhs_taichi.runtime import ensure_started
 
 CORNER_OFFSET = 1e-7   # px; the nearest a segment between lattice points passes a corner it misses is

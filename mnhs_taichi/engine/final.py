@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 from mnhs_taichi.geometry import path_length, validate_path
-from mnhs_taichi.refine import refine
+from mnhs_taichi.engine.refine import refine
 from mnhs_taichi.sight import Sight
 
 KEPT_PATHS = 16

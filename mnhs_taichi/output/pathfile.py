@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mnhs_taichi.files import write_atomic
+from mnhs_taichi.output import files
+from mnhs_taichi.output.files import write_atomic
 
 SUFFIXES = (".json", ".csv", ".yaml", ".yml")
 
@@ -33,10 +34,10 @@ def check_target(path: Path, has_scale: bool) -> None:
     if path.suffix.lower() in (".yaml", ".yml") and not has_scale:
         raise PathFileError(f"--path-out {path}: a nav_msgs/Path YAML is in metres and needs a map with a scale "
                             "(a ROS .yaml map)")
-    if not path.parent.is_dir():
-        raise PathFileError(f"--path-out {path}: folder {path.parent} does not exist")
-    if path.exists() and not path.is_file():
-        raise PathFileError(f"--path-out {path}: exists and is not a file")
+    try:
+        files.check_target("--path-out", path, SUFFIXES, "a path file")
+    except files.OutputError as error:
+        raise PathFileError(str(error)) from None
 
 
 def _metres(result, grid_map) -> np.ndarray | None:

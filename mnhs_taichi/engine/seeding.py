@@ -9,7 +9,7 @@ Euclidean (8-connected: 8.2 %), so the route's class is chosen by a closer measu
 is then string-pulled (``refine.shortcut``: each waypoint joined to the farthest later one in line
 of sight), which leaves the few waypoints where the route turns. When they are at most ``beta``
 they seed part of the population (:func:`seeded_individuals`); a longer route is evolved leg by leg
-(``legs.py``), or with ``legs=False`` ``beta`` grows to fit it (:func:`grown_beta`). The EA and
+(``legs.py``), or with ``legs=False`` ``beta`` grows to fit it (:func:`waypoints`, the one beta rule). The EA and
 MNHS then optimise as usual; the random individuals still compete.
 
 ``k`` is chosen so the coarse grid has at most ``COARSE_CELLS`` cells on its long side, and halves
@@ -22,9 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mnhs_taichi import ea
-from mnhs_taichi.mnhs import mnhs_grid
-from mnhs_taichi.refine import shortcut
+from mnhs_taichi.engine import ea
+from mnhs_taichi.geometry.polyline import arc_lengths, points_at
+from mnhs_taichi.search.mnhs import mnhs_grid
+from mnhs_taichi.engine.refine import shortcut
 from mnhs_taichi.sight import Sight
 
 COARSE_CELLS = 192
@@ -73,7 +74,7 @@ def seed_path(sight: Sight, start: np.ndarray, goal: np.ndarray,
 
     One neuron (A*): the seed needs only a route, and every extra neuron multiplies the cells a grid
     search expands (``benchmarks/mnhs.py`` measures by how much). ``interrupt`` is handed to the
-    grid search (:class:`~mnhs_taichi.mnhs.SearchInterrupted`)."""
+    grid search (:class:`~mnhs_taichi.search.mnhs.SearchInterrupted`)."""
     free = sight.free
     factor = max(1, int(np.ceil(max(free.shape) / COARSE_CELLS)))
     while True:
@@ -90,18 +91,41 @@ def seed_path(sight: Sight, start: np.ndarray, goal: np.ndarray,
         factor //= 2
 
 
-def grown_beta(config, turns: int) -> tuple[int, str | None]:
-    """``beta`` grown to ``GROWTH`` times a seed path's ``turns`` waypoints, at most ``beta_max``
-    (when ``config.grow_beta``), and a note saying what was done."""
+def waypoints(config, turns: int) -> tuple[int, bool, str | None]:
+    """The one beta rule: for a seed path with ``turns`` waypoints, ``(beta, leg_wise, note)``.
+
+    - ``turns <= config.beta``: the config's beta, one graph per individual (the paper);
+    - more, with ``config.legs`` (default): the route is evolved leg by leg (``legs.py``) with beta
+      = ``GROWTH`` x turns; legs of 8 waypoints hold any route, so ``beta_max``, the cap on one
+      graph, does not apply;
+    - more, without legs: beta grows to ``GROWTH`` x turns but at most ``beta_max`` (with
+      ``grow_beta``), and where the route does not fit, the seed path, refined, is the fallback.
+
+    ``beta`` is the effective value a run reports (``PlanResult.beta``, the recording's config).
+    """
+    if legs_needed(config, turns):
+        return leg_beta(config, turns), True, None
     beta, beta_max = config.beta, config.beta_max
     if not config.grow_beta or turns <= beta:
-        return beta, None
+        return beta, False, None
     grown = max(beta, min(int(math.ceil(GROWTH * turns)), beta_max))
     if turns > grown:
-        return grown, (f"the route needs {turns} waypoints, more than beta_max = {beta_max}: beta grown from "
-                       f"{beta} to {grown}; the EA cannot hold the route, so the seed path, refined, is the "
-                       "fallback")
-    return grown, f"beta grown from {beta} to {grown} to fit the seed path's {turns} waypoints"
+        return grown, False, (f"the route needs {turns} waypoints, more than beta_max = {beta_max}: beta grown "
+                              f"from {beta} to {grown}; the EA cannot hold the route, so the seed path, "
+                              "refined, is the fallback")
+    return grown, False, f"beta grown from {beta} to {grown} to fit the seed path's {turns} waypoints"
+
+
+def leg_beta(config, turns: int) -> int:
+    """The leg-wise EA's beta for a route with ``turns`` waypoints: ``GROWTH`` x turns, at least the
+    config's (a restarted route keeps the leg-wise EA even when it has become short)."""
+    return max(config.beta, int(math.ceil(GROWTH * turns)))
+
+
+def legs_needed(config, turns: int) -> bool:
+    """Whether a seed path with ``turns`` waypoints is evolved leg by leg: when it needs more than
+    the config's ``beta`` (the paper's 5), which one graph per individual would have to grow to."""
+    return bool(config.legs) and turns > config.beta
 
 
 def first_population(frame: ea.Frame, config, beta: int, seed: np.ndarray | None,
@@ -121,13 +145,11 @@ def seeded_individuals(frame: ea.Frame, polyline: np.ndarray, count: int, beta: 
     the rest of the ``beta`` points spread along it; all but the first jittered by a few px."""
     turns = polyline[1:-1]
     spare = beta - len(turns)
-    segment_len = np.hypot(*np.diff(polyline, axis=0).T)
-    cumulative = np.concatenate([[0.0], np.cumsum(segment_len)])
+    cumulative = arc_lengths(polyline)
     individuals = []
     for k in range(count):
         along = np.sort(rng.uniform(0, cumulative[-1], size=max(spare, 0)))
-        extra = np.stack([np.interp(along, cumulative, polyline[:, 0]),
-                          np.interp(along, cumulative, polyline[:, 1])], 1)
+        extra = points_at(polyline, along, cumulative)
         points = np.concatenate([turns[:beta], extra]).reshape(beta, 2)
         if k:
             points = points + rng.normal(scale=_JITTER, size=points.shape)

@@ -13,10 +13,11 @@ from pathlib import Path
 import numpy as np
 
 from mnhs_taichi.errors import MapError
-from mnhs_taichi.movingai import parse_map
+from mnhs_taichi.maps.movingai import parse_map
 from mnhs_taichi.stdio import silenced_stderr
 
 UNKNOWN_POLICIES = ("blocked", "free")
+MAPS = Path(__file__).resolve().parents[2] / "maps"   # the project's example maps
 FREE_LEVEL = 206   # gray >= 206 is free: map_server's default free_thresh 0.196 (ROS's unknown grey is 205)
 
 
@@ -65,20 +66,41 @@ class GridMap:
     def to_world(self, points) -> np.ndarray:
         """Points (K, 2) px (x right, y down, from the image's top-left) -> metres in the map frame
         (x right, y up): x = ox + x_px r, y = oy + (H - y_px) r."""
-        from mnhs_taichi.frames import px_to_world
+        from mnhs_taichi.maps.frames import px_to_world
 
         return px_to_world(points, self._scale("to_world"), self.origin, self.height)
 
     def to_pixels(self, points) -> np.ndarray:
         """Metres in the map frame (K, 2) -> px, the inverse of :meth:`to_world`."""
-        from mnhs_taichi.frames import world_to_px
+        from mnhs_taichi.maps.frames import world_to_px
 
         return world_to_px(points, self._scale("to_pixels"), self.origin, self.height)
+
+    def world_cell(self, point, what: str) -> tuple[int, int]:
+        """The cell (col, row) that holds the point (x, y) m of the map frame; a ValueError naming
+        ``what`` and the map's extent in metres when it is off the map."""
+        from mnhs_taichi.maps.frames import cell_at
+
+        x, y = self.to_pixels([point])[0]
+        if not (0 <= x < self.width and 0 <= y < self.height):
+            (x0, y0), (x1, y1) = self.to_world([[0, self.height], [self.width, 0]])
+            raise ValueError(f"{what} {point[0]:g},{point[1]:g} is off the map (x in [{x0:g}, {x1:g}), "
+                             f"y in [{y0:g}, {y1:g}) m)")
+        return cell_at((x, y))
 
     def _scale(self, what: str) -> float:
         if self.resolution is None:
             raise ValueError(f"{what}: the map {self.name} has no scale (only ROS .yaml maps have one)")
         return self.resolution
+
+
+def locate(path: str | Path) -> Path:
+    """``path`` as given, or, for a bare file name that is not in the current folder, the example map
+    of that name in the project's ``maps/`` (``--map maze.png``)."""
+    path = Path(path)
+    if not path.exists() and not path.is_absolute() and len(path.parts) == 1 and (MAPS / path).exists():
+        return MAPS / path
+    return path
 
 
 def load_map(path: str | Path, *, threshold: int = 128, invert: bool = False, unknown: str = "blocked") -> GridMap:
@@ -110,7 +132,7 @@ def load_map(path: str | Path, *, threshold: int = 128, invert: bool = False, un
         free = parse_map(path)
         free, seen = (~free, None) if invert else (free, None)
     elif suffix in (".yaml", ".yml"):
-        from mnhs_taichi import rosmap
+        from mnhs_taichi.maps import rosmap
 
         meta = rosmap.read_yaml(path)
         occupancy = rosmap.occupancy(_to_uint8(_decode(meta["image"])), meta["mode"], meta["negate"],

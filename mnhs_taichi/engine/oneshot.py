@@ -11,25 +11,27 @@ import time
 import numpy as np
 
 from mnhs_taichi.config import PlannerConfig
-from mnhs_taichi.events import PlanResult, PlanStatus, Problem, SearchFrame, listens, notify
-from mnhs_taichi.geometry import keeps_clearance, path_length, validate_path
-from mnhs_taichi.grid import NOT_CONNECTED, as_grid_map, cell_centre, connected, problem_grid
-from mnhs_taichi.mnhs import SearchInterrupted, mnhs_grid
+from mnhs_taichi.events import PlanResult, PlanStatus, RunStart, SearchFrame, listens, notify
+from mnhs_taichi.geometry import path_length
+from mnhs_taichi.maps.grid import NOT_CONNECTED, cell_centre
+from mnhs_taichi.problem import Problem
+from mnhs_taichi.search.mnhs import SearchInterrupted, mnhs_grid
 
 MAX_SEARCH_FRAMES = 400
 
 
 class SearchPlanner:
-    """A planner that answers in one search (the grid's here, the exact one in ``exact.py``): the
+    """A planner that answers in one search (the grid's here, the exact one in ``exact/corners.py``): the
     problem checked at construction, then :meth:`run`, which tells the observers, searches with
     :meth:`_search`, validates the path in float64 and reports it."""
 
     def __init__(self, m, start=None, goal=None, config: PlannerConfig = PlannerConfig(),  # noqa: B008
                  seed=0, observer=None):
-        self.map = as_grid_map(m)
+        self.problem = m if isinstance(m, Problem) else Problem.build(m, config.radius, start, goal)
+        self.map = self.problem.map
         self.config, self.seed, self.observer = config, seed, observer
-        self.free, self.start, self.goal = problem_grid(self.map.free, config.radius, start, goal)
-        self.reachable = connected(self.free, self.start, self.goal)
+        self.free, self.start, self.goal = self.problem.grown, self.problem.start, self.problem.goal
+        self.reachable = self.problem.reachable
 
     def _search(self, should_stop) -> tuple[np.ndarray, int, str | None]:
         """``(path px, expanded, note)`` of one search; raises SearchInterrupted."""
@@ -37,11 +39,9 @@ class SearchPlanner:
 
     def run(self, should_stop=None) -> PlanResult:
         """Search once; ``should_stop`` is polled during the search (status INTERRUPTED)."""
-        config, observer, free = self.config, self.observer, self.free
+        config, observer = self.config, self.observer
         t_begin = time.perf_counter()
-        notify(observer, "on_start", Problem(free, self.map.free, self.start, self.goal, cell_centre(self.start),
-                                             cell_centre(self.goal), config, self.seed, 0, self.map.name,
-                                             self.map.unknown, self.map.resolution, self.map.origin))
+        notify(observer, "on_start", RunStart(self.problem, config, self.seed, 0))
         status, notes, path, expanded = PlanStatus.NO_PATH, [], np.zeros((0, 2)), 0
         if not self.reachable:
             notes.append(NOT_CONNECTED)
@@ -55,7 +55,7 @@ class SearchPlanner:
             notify(observer, "on_stage", "search", False)
         timings = {self.STAGE: time.perf_counter() - t_begin}
         t0 = time.perf_counter()
-        valid = len(path) > 0 and validate_path(free, path) and keeps_clearance(self.map.free, path, config.radius)
+        valid = len(path) > 0 and self.problem.accepts(path)
         timings["validate"] = time.perf_counter() - t0
         if valid:
             status = PlanStatus.FOUND
@@ -84,12 +84,6 @@ class GridPlanner(SearchPlanner):
             for frame in search_frames(found.trace):
                 notify(observer, "on_search_step", frame)
         return (cell_centre(found.path) if found.found else np.zeros((0, 2))), found.expanded, None
-
-
-def plan_grid(m, start=None, goal=None, config: PlannerConfig = PlannerConfig(), seed=0, observer=None,
-              should_stop=None) -> PlanResult:
-    """``GridPlanner(...).run(should_stop)``."""
-    return GridPlanner(m, start, goal, config, seed=seed, observer=observer).run(should_stop)
 
 
 def search_frames(trace: np.ndarray, limit: int = MAX_SEARCH_FRAMES):

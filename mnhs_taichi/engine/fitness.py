@@ -11,8 +11,8 @@ the goal (the shortest distance between the two sets, px): a smaller gap is clos
 
 import numpy as np
 
-from mnhs_taichi import ea
-from mnhs_taichi.mnhs_batch import gaps, mnhs_batch
+from mnhs_taichi.engine import ea
+from mnhs_taichi.search.batch import gaps, mnhs_batch
 
 _MEMO_LIMIT = 20_000
 

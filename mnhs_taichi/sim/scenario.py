@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from mnhs_taichi.errors import ScenarioError
+from mnhs_taichi.geometry.polyline import arc_lengths, points_at
 
 SHAPES = ("disc", "box")
 MODES = ("pingpong", "loop")
@@ -35,7 +36,7 @@ class Obstacle:
     def __post_init__(self):
         points = self.path if self.mode == "pingpong" or len(self.path) < 2 else np.vstack([self.path, self.path[:1]])
         object.__setattr__(self, "_route", points)
-        object.__setattr__(self, "_along", np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))]))
+        object.__setattr__(self, "_along", arc_lengths(points))
 
     @property
     def length(self) -> float:
@@ -61,8 +62,7 @@ class Obstacle:
     def position(self, t) -> np.ndarray:
         """The centre (x, y) px at time t s; t may be an array (then (T, 2))."""
         s, _ = self._arc(t)
-        route, along = self._route, self._along
-        return np.stack([np.interp(s, along, route[:, 0]), np.interp(s, along, route[:, 1])], axis=-1)
+        return points_at(self._route, s, self._along)
 
     def velocity(self, t) -> np.ndarray:
         """The centre's velocity (vx, vy) px/s at time t (between two route vertices)."""

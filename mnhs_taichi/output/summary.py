@@ -39,3 +39,17 @@ def summary(grid_map, result, arch: str, out, path_out=None) -> str:
     if path_out is not None:
         lines.append(f"path file  {path_out}")
     return "\n".join(lines)
+
+
+def sim_summary(result, metrics: dict, out, metrics_path=None) -> str:
+    """What the command prints after a scenario run: the outcome, the lower bound, collisions,
+    re-plans and their latency, the files."""
+    scenario = result.scenario
+    latency = {k: "-" if v is None else f"{v:.1f}" for k, v in metrics["replan_ms"].items()}
+    outcome = (f"reached the goal in {metrics['time_to_goal']:.2f} s" if result.reached
+               else f"did not reach the goal in {scenario.time_limit:g} s")
+    bound = metrics["lower_bound_time"]
+    return (f"{scenario.name} (re-planning {result.replanner}, seed {result.seed}): {outcome} (lower bound "
+            f"{'-' if bound is None else f'{bound:.2f}'} s), {metrics['collisions']} collisions, {metrics['replans']} "
+            f"re-plans ({metrics['replans_found']} found a path), latency median {latency['median']} ms, "
+            f"p95 {latency['p95']} ms\nrecording: {out}" + (f"\nmetrics: {metrics_path}" if metrics_path else ""))

@@ -34,10 +34,11 @@ from itertools import pairwise
 import cv2
 import numpy as np
 
-from mnhs_taichi import ea
-from mnhs_taichi.fitness import edge_weights
-from mnhs_taichi.mnhs_batch import gaps as search_gaps
-from mnhs_taichi.mnhs_batch import mnhs_batch
+from mnhs_taichi.engine import ea
+from mnhs_taichi.geometry.polyline import arc_lengths, points_at
+from mnhs_taichi.engine.fitness import edge_weights
+from mnhs_taichi.search.batch import gaps as search_gaps
+from mnhs_taichi.search.batch import mnhs_batch
 
 LEG = 8               # waypoints between two anchors
 SHIFT = 3             # how far the cuts move each generation (coprime with LEG: every offset comes round)
@@ -65,21 +66,18 @@ class LegGeneration:
 
 def _along(polyline: np.ndarray, count: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """``count`` random points on ``polyline`` and their arc-length positions, sorted."""
-    seg = np.hypot(*np.diff(polyline, axis=0).T)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    at = np.sort(rng.uniform(0, cum[-1], size=count))
-    return np.stack([np.interp(at, cum, polyline[:, 0]), np.interp(at, cum, polyline[:, 1])], 1), at
+    along = arc_lengths(polyline)
+    at = np.sort(rng.uniform(0, along[-1], size=count))
+    return points_at(polyline, at, along), at
 
 
 def route_individual(route: np.ndarray, beta: int, rng: np.random.Generator) -> np.ndarray:
     """(beta, 2) px: the route's turning points and ``beta - turns`` more spread along it, all in
     route order."""
     turns = route[1:-1]
-    seg = np.hypot(*np.diff(route, axis=0).T)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
     extra, at = _along(route, max(beta - len(turns), 0), rng)
     points = np.concatenate([turns, extra])[:beta]
-    where = np.concatenate([cum[1:-1], at])[:beta]
+    where = np.concatenate([arc_lengths(route)[1:-1], at])[:beta]
     return points[np.argsort(where, kind="stable")]
 
 
@@ -254,9 +252,3 @@ def leg_generations(config) -> int:
     """How many generations the leg-wise EA runs: a fifth of the config's (the paper's 100: 20), so a
     longer run asked for is still a longer run."""
     return max(1, math.ceil(config.generations / GENERATION_SHARE))
-
-
-def needs_legs(config, turns: int) -> bool:
-    """Whether a seed path with ``turns`` waypoints is evolved leg by leg: when it needs more than
-    the config's ``beta`` (the paper's 5), which one graph per individual would have to grow to."""
-    return bool(config.legs) and turns > config.beta

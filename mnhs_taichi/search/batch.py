@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mnhs_taichi.mnhs import _check
+from mnhs_taichi.search.mnhs import _check
 
 
 @dataclass(frozen=True)

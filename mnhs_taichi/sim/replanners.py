@@ -1,0 +1,138 @@
+"""How the robot gets a new plan: ``first()`` before t = 0, then ``again(...)`` at each re-plan.
+
+- ``"warm"`` (ours, :class:`Warm`): the same :class:`~mnhs_taichi.engine.planner.Planner` all run
+  long. It keeps its population, is handed the new grids (free, grown, clearance) with the robot as
+  its start, gets the plan being driven and its :func:`detours` back as individuals (``suggest``),
+  and runs ``warm_generations`` more generations; no seed search, no refinement. When nothing it
+  finds holds, the robot keeps its plan. After ``reseed_after`` such re-plans in a row (four times
+  as many while it still has a plan to drive), one searches for a seed path as a new run would.
+- ``"scratch"`` (:class:`Scratch`): a new Planner at every re-plan, seeded and refined, as for a new
+  problem.
+- ``"grid"`` (:class:`Grid`): 8-connected grid A* (MNHS, alpha = 1) from the robot's cell (the
+  repeated-A* baseline).
+
+Every plan a re-planner returns has passed the problem's exact check (``Problem.accepts``: the
+static map and the zones, with the robot radius).
+"""
+
+import math
+
+import numpy as np
+
+from mnhs_taichi.engine.planner import Planner
+from mnhs_taichi.maps.grid import cell_centre
+from mnhs_taichi.search.mnhs import mnhs_grid
+from mnhs_taichi.sim.config import SimConfig
+from mnhs_taichi.sim.world import Sensed
+
+REPLANNERS = ("warm", "scratch", "grid")
+
+
+def detours(plan: np.ndarray, zone: Sensed, radius: float, most: int = SimConfig().detours) -> list:
+    """Ways around the obstacle zones that ``plan`` crosses (nearest first, at most ``most``): for
+    each, the plan with four waypoints added where it crosses, two on either side of the zone, so
+    that MNHS on the individual's graph can take whichever side is free."""
+    out = []
+    a, d = plan[:-1], np.diff(plan, axis=0)
+    length2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-12)
+    for k in np.argsort(np.hypot(*(zone.centre - plan[0]).T)):
+        if len(out) == most:
+            break
+        reach = zone.rho[k] + radius + float(np.hypot(*zone.half[k])) + 2.0
+        t = np.clip(np.einsum("ij,ij->i", zone.centre[k] - a, d) / length2, 0.0, 1.0)
+        nearest = a + t[:, None] * d
+        gap = np.hypot(*(nearest - zone.centre[k]).T)
+        i = int(np.argmin(gap))
+        if gap[i] >= reach:
+            continue
+        along_piece = d[i] / math.sqrt(length2[i])
+        normal = np.array([-along_piece[1], along_piece[0]])
+        sides = [zone.centre[k] + side * reach * normal + step * reach * along_piece
+                 for side in (1.0, -1.0) for step in (-1.0, 1.0)]
+        out.append(np.vstack([plan[:i + 1], sides, plan[i + 1:]]))
+    return out
+
+
+class Replanner:
+    """The problem on the static map, the planner's config (radius = the robot's) and the run's seed."""
+
+    def __init__(self, problem, config: SimConfig, seed: int):
+        self.problem, self.config, self.seed = problem, config, seed
+        self.count = 0
+
+    def first(self, should_stop=None) -> np.ndarray | None:
+        result = Planner(self.problem, config=self.config.planner, rng=self.seed).run(should_stop)
+        return result.path if result.feasible else None
+
+    def again(self, problem, plan, zone: Sensed, lost: bool = False) -> np.ndarray | None:
+        """A new plan on ``problem`` (the zones drawn in, the robot's position as the source; None:
+        none found). ``plan``: the route being driven (or the one the robot stepped off), ``lost``:
+        the robot has no plan to drive."""
+        raise NotImplementedError
+
+
+class Scratch(Replanner):
+    def again(self, problem, plan, zone, lost=False):
+        self.count += 1
+        result = Planner(problem, config=self.config.planner, rng=self.seed + self.count).run()
+        return result.path if result.feasible else None
+
+
+class Warm(Replanner):
+    def __init__(self, problem, config: SimConfig, seed: int):
+        super().__init__(problem, config, seed)
+        self.failures = 0
+        self.planner = Planner(problem, config=config.planner, rng=seed)
+
+    def first(self, should_stop=None):
+        result = self.planner.run(should_stop)
+        return result.path if result.feasible else None
+
+    def again(self, problem, plan, zone, lost=False):
+        self.count += 1
+        planner, config = self.planner, self.config
+        # After reseed_after re-plans in a row without a path (four times as many while the robot
+        # still has a plan to drive), this one may search for a seed path on the grid when the EA
+        # has none: slower, but it finds a way the population has lost.
+        reseed = self.failures >= (config.reseed_after if lost else 4 * config.reseed_after)
+        planner.update_map(problem.free, grown=problem.grown, clearance=problem.clearance, reseed=reseed,
+                           start=problem.source)
+        if not planner.reachable:
+            self.failures += 1
+            return None   # the zones close every way: nothing to evolve until they move
+        if plan is not None:
+            planner.suggest(plan, *detours(plan, zone, problem.radius, config.detours))
+        planner.extend(config.warm_generations)
+        while not planner.done:
+            planner.step()
+        result = planner.result(refine=False)
+        self.failures = 0 if result.feasible or reseed else self.failures + 1
+        return result.path if result.feasible else None
+
+
+class Grid(Replanner):
+    def first(self, should_stop=None):
+        return self._search(self.problem)
+
+    def again(self, problem, plan, zone, lost=False):
+        self.count += 1
+        return self._search(problem)
+
+    @staticmethod
+    def _search(problem) -> np.ndarray | None:
+        cell, goal, grown = problem.start, problem.goal, problem.grown
+        if not (grown[cell[1], cell[0]] and grown[goal[1], goal[0]]):
+            return None
+        found = mnhs_grid(grown, cell, goal, alpha=1, connectivity=8)
+        if not found.found:
+            return None
+        centres = cell_centre(found.path)
+        path = np.vstack([problem.source, centres[1:]]) if len(found.path) > 1 else np.vstack([problem.source, centres])
+        # The planners of the EA check their paths exactly; the grid search's is checked here.
+        return path if problem.accepts(path) else None
+
+
+def make_replanner(kind: str, problem, config: SimConfig, seed: int) -> Replanner:
+    if kind not in REPLANNERS:
+        raise ValueError(f"replanner must be one of {', '.join(REPLANNERS)}, got {kind!r}")
+    return {"warm": Warm, "scratch": Scratch, "grid": Grid}[kind](problem, config, seed)

@@ -1,0 +1,94 @@
+"""The world the robot senses: every obstacle's position and velocity at a moment (:func:`sense`),
+the zones where they will be if they hold their velocity (:func:`zones`), when the robot would first
+meet one (:func:`first_contact_with`), and the traffic of another seed (:func:`shifted`)."""
+
+import dataclasses
+import math
+
+import numpy as np
+
+from mnhs_taichi.sim.collision import box_entry
+from mnhs_taichi.sim.scenario import Obstacle, Scenario
+
+
+@dataclasses.dataclass(frozen=True)
+class Sensed:
+    """The obstacles as sensed at one moment, one row each: every shape is a rounded box, a core box
+    of half size ``half`` (0 for a disc) grown by ``rho`` (a disc's radius, 0 for a box), with its
+    ``centre``, ``velocity`` and ``speed`` (constant along its route)."""
+
+    centre: np.ndarray
+    velocity: np.ndarray
+    half: np.ndarray
+    rho: np.ndarray
+    speed: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.rho)
+
+
+def sense(obstacles, t: float) -> Sensed:
+    """Every obstacle's position and velocity at time t."""
+    n = len(obstacles)
+    return Sensed(
+        centre=np.array([ob.position(t) for ob in obstacles]).reshape(n, 2),
+        velocity=np.array([ob.velocity(t) for ob in obstacles]).reshape(n, 2),
+        half=np.array([np.asarray(ob.size) / 2.0 if ob.shape == "box" else (0.0, 0.0) for ob in obstacles]).reshape(n, 2),
+        rho=np.array([ob.radius if ob.shape == "disc" else 0.0 for ob in obstacles]),
+        speed=np.array([ob.speed for ob in obstacles]))
+
+
+def zones(sensed: Sensed, horizon: float, margin: float) -> Sensed:
+    """Where each obstacle will be over the next ``horizon`` s if it holds its velocity, as still
+    shapes: copies of it at points along that sweep, spaced by at most its inscribed radius and each
+    grown by half a spacing (and ``margin`` px), so together they cover the swept shape."""
+    rows = []
+    for k in range(len(sensed)):
+        sweep = sensed.velocity[k] * horizon
+        length = float(np.hypot(*sweep))
+        inner = max(sensed.rho[k] + float(sensed.half[k].min()), 2.0)
+        count = 1 + math.ceil(length / inner) if length > 0 else 1
+        for f in np.linspace(0.0, 1.0, count) if count > 1 else [0.0]:
+            rows.append((sensed.centre[k] + f * sweep, sensed.half[k],
+                         sensed.rho[k] + margin + (length / (count - 1) / 2.0 if count > 1 else 0.0), sensed.speed[k]))
+    return Sensed(centre=np.array([r[0] for r in rows]).reshape(-1, 2), velocity=np.zeros((len(rows), 2)),
+                  half=np.array([r[1] for r in rows]).reshape(-1, 2), rho=np.array([r[2] for r in rows], dtype=float),
+                  speed=np.array([r[3] for r in rows], dtype=float))
+
+
+def first_contact_with(sensed: Sensed, pieces, radius: float, grow=0.0, still: bool = False) -> float:
+    """The first time s >= 0 at which the robot disc meets a sensed obstacle grown by ``grow`` px
+    (one number or one per obstacle), inf if never. ``pieces``: (s0, s1, a, b), the robot moving
+    straight from a at s0 to b at s1; obstacles move on at their velocity, or stand (``still``)."""
+    if not len(sensed):
+        return math.inf
+    velocity = np.zeros_like(sensed.velocity) if still else sensed.velocity
+    for s0, s1, a, b in pieces:
+        duration = s1 - s0
+        step = (np.asarray(b) - a) / duration if duration > 0 else np.zeros(2)
+        r0 = np.asarray(a) - (sensed.centre + velocity * s0)
+        s = box_entry(r0, step - velocity, sensed.half, sensed.rho + radius + grow, duration)
+        if math.isfinite(s):
+            return s0 + s
+    return math.inf
+
+
+def nearest_gap(sensed: Sensed, position) -> float:
+    """px from the point ``position`` to the nearest sensed obstacle's edge (inf with none)."""
+    offset = np.abs(np.asarray(position) - sensed.centre) - sensed.half
+    gaps = np.hypot(*np.maximum(offset, 0.0).T) - sensed.rho
+    return float(gaps.min()) if len(gaps) else math.inf
+
+
+def shifted(scenario: Scenario, seed: int) -> Scenario:
+    """The scenario for run ``seed``: as written for its own seed, otherwise every obstacle's phase
+    moved by a random share of its period (drawn from ``seed``), so each seed meets another traffic."""
+    if seed == scenario.seed:
+        return scenario
+    rng = np.random.default_rng(seed)
+    obstacles = []
+    for ob in scenario.obstacles:
+        offset = rng.uniform(0.0, ob.period / ob.speed) if ob.speed > 0 and ob.period > 0 else 0.0
+        obstacles.append(Obstacle(shape=ob.shape, path=ob.path, speed=ob.speed, mode=ob.mode, phase=ob.phase + offset,
+                                  radius=ob.radius, size=ob.size))
+    return dataclasses.replace(scenario, obstacles=tuple(obstacles), seed=seed)
