@@ -1,10 +1,11 @@
 """mnhs-taichi: plan a robot path on a map image and record every generation for the Rerun viewer.
 
+examples:
     python app.py --map maps/maze.png            # the paper's defaults; writes recordings/maze.rrd
     python app.py --map maze.png --open          # a bare name is looked up in maps/ too
     python app.py --scenario maps/scenarios/crossing.toml --metrics crossing.json   # moving obstacles
 
-Exit status: 0 path found (with --scenario: the goal reached without a collision), 1 no path found
+exit status: 0 path found (with --scenario: the goal reached without a collision), 1 no path found
 (the goal not reached in the time limit, or a collision; the recording is still written), 2 bad
 input (one line on stderr naming the problem), 130 interrupted by Ctrl-C (what was done so far is
 recorded; a second Ctrl-C stops at once without a recording).
@@ -53,14 +54,15 @@ def build_parser():
             raise BadInput(message)
 
     p = Parser(prog="app.py", description="EA + Multi-Neuron Heuristic Search path planner (Kala et al.) "
-               "with Taichi line of sight and a Rerun recording.")
-    p.add_argument("--map", help="map image (PNG/JPG/BMP/PGM/TIFF), Moving AI .map or ROS .yaml; "
+               "with Taichi line of sight and a Rerun recording.", epilog=__doc__.split("\n", 2)[2].strip(),
+               formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--map", metavar="FILE", help="map image (PNG/JPG/BMP/PGM/TIFF), Moving AI .map or ROS .yaml; "
                    "a bare name is also looked up in maps/")
     sim = p.add_argument_group("moving obstacles (instead of --map)")
-    sim.add_argument("--scenario", type=Path, help="run a dynamic scenario (TOML, SPEC \"Dynamic scenarios\"): "
+    sim.add_argument("--scenario", type=Path, metavar="FILE.toml", help="run a dynamic scenario (TOML, SPEC \"Dynamic scenarios\"): "
                      "the robot drives it, re-planning as the obstacles move; --seed other than the "
                      "scenario's also shifts the obstacles' phases")
-    sim.add_argument("--metrics", type=Path, help="with --scenario: write the run's metrics to FILE.json")
+    sim.add_argument("--metrics", type=Path, metavar="FILE.json", help="with --scenario: write the run's metrics to FILE.json")
     sim.add_argument("--replan", choices=("warm", "scratch", "grid"), default="warm",
                      help="with --scenario: warm (one planner kept all run long, default), scratch (a new "
                      "planner at every re-plan) or grid (grid A* from the robot's cell)")
@@ -71,29 +73,63 @@ def build_parser():
             planner.add_argument(flag, action=argparse.BooleanOptionalAction, default=default,
                                  help=f"{text} (default: {'on' if default else 'off'})")
         else:
-            planner.add_argument(flag, type=kind, default=default, choices=choices, help=f"{text} (default: {default})")
-    p.add_argument("--seed", type=int, help="random seed (>= 0, default 0; a scenario's own); the same seed "
+            paper = f"(paper: {default})"
+            text = text.replace(paper, f"(default: {default}, the paper's)") if paper in text else f"{text} (default: {default})"
+            planner.add_argument(flag, type=kind, default=default, choices=choices, metavar=None if choices else "N",
+                                 help=text)
+    p.add_argument("--seed", type=int, metavar="N", help="random seed (>= 0, default 0; a scenario's own); the same seed "
                    "gives the same path")
-    p.add_argument("--start", type=cell_arg, help="start cell X,Y (column,row); default: the free cell "
+    p.add_argument("--start", type=cell_arg, metavar="X,Y", help="start cell X,Y (column,row); default: the free cell "
                    "nearest the top-left corner")
-    p.add_argument("--goal", type=cell_arg, help="goal cell X,Y; default: the free cell nearest the "
+    p.add_argument("--goal", type=cell_arg, metavar="X,Y", help="goal cell X,Y; default: the free cell nearest the "
                    "bottom-right corner")
     p.add_argument("--unknown", choices=("blocked", "free"), default="blocked",
                    help="may the planner cross unknown space (ROS maps, mid-grey pixels)? (default: blocked)")
     metres = p.add_argument_group("metres (maps with a scale: ROS map_server .yaml)")
-    metres.add_argument("--start-m", type=point_arg, help="start X,Y in metres in the map frame")
-    metres.add_argument("--goal-m", type=point_arg, help="goal X,Y in metres in the map frame")
-    metres.add_argument("--radius-m", type=float, help="robot radius in metres (instead of --radius)")
-    metres.add_argument("--speed-m", type=float, help="robot speed for the replay in m/s (instead of --speed)")
-    p.add_argument("--path-out", type=Path, help="write the reported path to FILE.json, FILE.csv or FILE.yaml "
+    metres.add_argument("--start-m", type=point_arg, metavar="X,Y", help="start X,Y in metres in the map frame")
+    metres.add_argument("--goal-m", type=point_arg, metavar="X,Y", help="goal X,Y in metres in the map frame")
+    metres.add_argument("--radius-m", type=float, metavar="M", help="robot radius in metres (instead of --radius)")
+    metres.add_argument("--speed-m", type=float, metavar="M/S", help="robot speed for the replay in m/s (instead of --speed)")
+    p.add_argument("--path-out", type=Path, metavar="FILE", help="write the reported path to FILE.json, FILE.csv or FILE.yaml "
                    "(a nav_msgs/Path)")
     p.add_argument("--arch", choices=ARCHES, default="cpu", help="Taichi backend (default: cpu; gpu falls back to the CPU)")
-    p.add_argument("--out", type=Path, help="recording file (default: recordings/<map name>.rrd)")
+    p.add_argument("--out", type=Path, metavar="FILE.rrd", help="recording file (default: recordings/<map name>.rrd)")
     p.add_argument("--open", action="store_true", help="open the recording in the Rerun viewer")
-    p.add_argument("--speed", type=float, default=200.0, help="robot speed for the replay, px/s (default: 200)")
+    p.add_argument("--speed", type=float, default=200.0, metavar="PX/S", help="robot speed for the replay, px/s (default: 200)")
     p.add_argument("--invert", action="store_true", help="dark pixels are free, light are obstacles")
     p.add_argument("--quiet", action="store_true", help="no progress and no summary")
     return p
+
+
+def options_markdown() -> str:
+    """``docs/options.md``: every option of the parser, group by group, as tables (a test keeps the
+    file equal to this; ``python app.py --options-markdown > docs/options.md`` writes it)."""
+    import argparse
+    import re
+
+    parser = build_parser()
+    out = ["# Options of `app.py`", "",
+           "Made from the command's own parser (`python app.py --options-markdown`); `python app.py --help`",
+           "prints the same. [usage.md](usage.md) says how they work together.", ""]
+    for group in parser._action_groups:
+        actions = [a for a in group._group_actions if a.option_strings and a.dest not in ("help", "options_markdown")]
+        if not actions:
+            continue
+        out += [f"## {group.title}", "", "| option | default | meaning |", "|---|---|---|"]
+        for action in actions:
+            flags = " / ".join(f"`{flag}`" for flag in action.option_strings)
+            if action.choices:
+                flags += " " + "\\|".join(str(c) for c in action.choices)
+            elif action.nargs != 0 and not isinstance(action, argparse.BooleanOptionalAction):
+                flags += f" {action.metavar or action.dest.upper()}"
+            default = action.default
+            shown = "" if default is None or default is argparse.SUPPRESS else (
+                ("on" if default else "off") if isinstance(default, bool) else f"{default}")
+            meaning = re.sub(r"\(default: [^,)]*, the paper's\)", "(the paper's)", action.help or "")
+            meaning = re.sub(r" ?\(default: [^)]*\)", "", meaning).replace("|", "\\|")
+            out.append(f"| {flags} | {shown} | {meaning} |")
+        out.append("")
+    return "\n".join(out)
 
 
 class BadInput(Exception):
@@ -228,6 +264,9 @@ def run(argv, interrupted: list) -> int:
     from mnhs_taichi.output.recording import RecordingError, RerunRecorder
 
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv == ["--options-markdown"]:
+        print(options_markdown())
+        return EXIT_FOUND
     try:
         args = build_parser().parse_args(joined_values(argv))
         if args.scenario is not None or args.metrics is not None:
@@ -356,6 +395,10 @@ def main(argv=None) -> int:
 
 if __name__ == "__main__":
     try:
-        sys.exit(main())
-    except KeyboardInterrupt:  # between main() returning and the exit
-        sys.exit(EXIT_INTERRUPTED)
+        status = main()
+    except KeyboardInterrupt:  # between main() returning and here
+        status = EXIT_INTERRUPTED
+    # The run is over and has said so: a Ctrl-C from now on would only cut the interpreter's own
+    # shutdown short (exit -2, or a traceback from the threading module), so it is ignored.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    sys.exit(status)

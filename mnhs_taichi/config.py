@@ -47,8 +47,8 @@ class PlannerConfig:
                                        "(0: the paper's random start)")
     grow_beta: bool = _param(True, "let beta grow to fit the seed path's waypoints")
     beta_max: int = _param(64, "the most waypoints beta may grow to in one graph per individual")
-    legs: bool = _param(True, "evolve a route that needs more waypoints than beta leg by leg (legs.py), "
-                              "so any route is held; False: one graph per individual, beta grown up to beta_max")
+    legs: bool = _param(True, "evolve a route that needs more waypoints than beta leg by leg, so any route is "
+                              "held (off: one graph per individual, beta grown up to beta-max)")
     refine: bool = _param(True, "pull the final path taut with exact checks")
 
     def __post_init__(self):

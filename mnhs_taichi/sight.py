@@ -1,5 +1,6 @@
-"""Line of sight behind one protocol: the seam through which the EA, the exact planner and the
-simulator ask whether segments are free.
+"""Line of sight behind one protocol: the seam through which the engine (the EA, seeding, refinement)
+and so the simulator's re-planners ask whether segments are free. (The exact planner asks another
+question, sight between lattice points with touching allowed, of its own kernel, ``kernels/corners.py``.)
 
 A backend answers two questions on one occupancy grid ``free`` (H, W) bool:
 

@@ -74,6 +74,8 @@ def test_a_good_scenario_loads(tmp_path):
     (lambda t: t.replace("size = [40, 10]", "size = [40, 0]"), "obstacles[1].size"),
     (lambda t: t.replace("size = [40, 10]", "colour = 3"), "obstacles[1].colour"),
     (lambda t: "extra = 1\n" + t, "extra"),
+    (lambda t: t.replace("radius = 5.0", "raduis = 5.0"), "robot.raduis"),   # a misspelt key is not ignored
+    (lambda t: t.replace("dt = 0.05", "dt = 0.05\nticks = 9"), "sim.ticks"),
 ])
 def test_a_bad_field_is_named_in_one_line(tmp_path, edit, field):
     path = write(tmp_path, edit(GOOD))

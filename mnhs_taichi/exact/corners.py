@@ -88,7 +88,7 @@ class CornerGraph:
         return points[(quad != 0).any(axis=1)]
 
 
-class _Search:
+class CornerSearch:
     """Best-first runs on one corner graph between two points (the kernels' arrays, reused)."""
 
     def __init__(self, graph: CornerGraph, source, target, should_stop=None, batch: int = BATCH):
@@ -184,7 +184,7 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
     if np.array_equal(graph.doubled(source), graph.doubled(target)):
         return graph.doubled([source]), 0.0, 0   # already there
     ensure_started()
-    search = _Search(graph, source, target, should_stop)
+    search = CornerSearch(graph, source, target, should_stop)
     path, cost = search.run(weight=GREEDY_WEIGHT, limit=GREEDY_LIMIT)
     better, best = search.run(bound=cost * (1.0 + 1e-12) + 1e-9 if path else math.inf)
     if better:

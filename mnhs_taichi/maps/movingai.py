@@ -25,7 +25,7 @@ BLOCKED = frozenset("@OTW")
 
 
 @dataclass(frozen=True)
-class Scenario:
+class Query:
     """One problem: cells (x, y), the published 8-connected optimum (cells), its bucket."""
 
     bucket: int
@@ -41,7 +41,7 @@ def tolerance(optimal: float) -> float:
     return max(1e-3, 6e-6 * optimal)
 
 
-def read_scenarios(path: str | Path) -> list[Scenario]:
+def read_scenarios(path: str | Path) -> list[Query]:
     """The problems of a ``.scen`` file, in file order; :class:`MapError` for a malformed line."""
     path = Path(path)
     rows = []
@@ -52,7 +52,7 @@ def read_scenarios(path: str | Path) -> list[Scenario]:
         if len(parts) < 9:
             raise MapError(path, f"line {number}: expected 9 tab-separated fields, got {len(parts)}")
         try:
-            rows.append(Scenario(int(parts[0]), parts[1], (int(parts[4]), int(parts[5])),
+            rows.append(Query(int(parts[0]), parts[1], (int(parts[4]), int(parts[5])),
                                  (int(parts[6]), int(parts[7])), float(parts[8])))
         except ValueError:
             raise MapError(path, f"line {number}: malformed numbers") from None

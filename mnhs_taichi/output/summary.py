@@ -7,7 +7,7 @@ def summary(grid_map, result, arch: str, out, path_out=None) -> str:
     """The one-screen summary of a run: map, route, result, search, notes, times, files."""
     config = result.config
     timings = result.timings
-    stages = ", ".join(f"{k} {v:.2f}" for k, v in timings.items() if k != "total" and v >= 0.005)
+    stages = ", ".join(f"{k} {v:.2f}" for k, v in timings.items() if k != "total" and v > 0)
     state = {"found": "found", "no path": "NO PATH FOUND", "interrupted": "interrupted"}[result.status.value]
     if result.feasible:
         length = f"length {result.length:.2f} px"

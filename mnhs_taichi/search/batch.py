@@ -1,4 +1,4 @@
-"""MNHS on a batch of small graphs at once: the same search as ``mnhs_core._search``, one numpy
+"""MNHS on a batch of small graphs at once: the same search as ``core._search``, one numpy
 step for every graph of the batch instead of a Python loop per graph.
 
 The leg-wise EA (``legs.py``) scores thousands of graphs of about ten vertices per generation; one

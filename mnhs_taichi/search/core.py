@@ -19,7 +19,7 @@ class SearchInterrupted(Exception):
 
 
 @dataclass
-class _Search:
+class Found:
     path: list
     cost: float
     expanded: int
@@ -54,19 +54,19 @@ def _neg_f(entry: tuple) -> float:
 
 
 def _finished(found: bool, source: int, target: int, g: list, parent: list, expanded: int, order: list,
-              trace) -> _Search:
+              trace) -> Found:
     """The search's result: the path back from ``target`` through ``parent`` when ``found``."""
     if not found:
-        return _Search([], math.inf, expanded, order, trace)
+        return Found([], math.inf, expanded, order, trace)
     path = [target]
     while path[-1] != source:
         path.append(parent[path[-1]])
-    return _Search(path[::-1], g[target], expanded, order, trace)
+    return Found(path[::-1], g[target], expanded, order, trace)
 
 
 def _search(source: int, target: int, size: int, expand: Callable[[int], Iterable[tuple[int, float]]],
             heuristic: Callable[[int], float], alpha: int, stop: str, record: bool,
-            interrupt: Callable[[], bool] | None = None) -> _Search:
+            interrupt: Callable[[], bool] | None = None) -> Found:
     """The search core over nodes 0..size-1. Entries are ``(-f, g, -seq, node)``: best last.
 
     ``interrupt`` is polled every 1024 steps; when it returns True, :class:`SearchInterrupted`."""
@@ -140,7 +140,7 @@ def _search(source: int, target: int, size: int, expand: Callable[[int], Iterabl
 
 def _search_grid_one(cells: bytes, source: int, target: int, straight: tuple, diagonal: tuple,
                      heuristic: Callable[[int], float], record: bool,
-                     interrupt: Callable[[], bool] | None = None, knight: tuple = ()) -> _Search:
+                     interrupt: Callable[[], bool] | None = None, knight: tuple = ()) -> Found:
     """:func:`_search` with one neuron (A*) specialised for a padded grid ``cells`` (1 = free): a
     binary heap with lazy deletion instead of the sorted list, the moves inlined. Entries are
     ``(f, -g, seq, node)``, the same order as :func:`_search`'s, so it expands the same nodes in the

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mnhs_taichi.search.core import SearchInterrupted, _Search, _search, _search_grid_one  # noqa: F401  (SearchInterrupted: API)
+from mnhs_taichi.search.core import SearchInterrupted, Found, _search, _search_grid_one  # noqa: F401  (SearchInterrupted: API)
 
 STOPS = ("optimal", "first")
 HEURISTICS = ("euclidean", "squared")
@@ -105,7 +105,7 @@ def _neighbour_lists(adj: np.ndarray) -> list[list[tuple[int, float]]]:
     return [pairs[bounds[i]:bounds[i + 1]] for i in range(n)]
 
 
-def _result(found: _Search, path: np.ndarray, order: np.ndarray, trace) -> SearchResult:
+def _result(found: Found, path: np.ndarray, order: np.ndarray, trace) -> SearchResult:
     status = SearchStatus.FOUND if found.path else SearchStatus.NO_PATH
     return SearchResult(status=status, path=path, cost=float(found.cost), expanded=found.expanded,
                         order=order, trace=trace)

@@ -202,9 +202,11 @@ def _scenario(data: dict, path: Path) -> Scenario:
     start = _point(data.get("start"), "start", integer=True)
     goal = _point(data.get("goal"), "goal", integer=True)
     robot, sim = data.get("robot", {}), data.get("sim", {})
-    for name, table in (("robot", robot), ("sim", sim)):
+    for name, table, known in (("robot", robot, {"radius", "speed"}), ("sim", sim, {"dt", "time_limit", "seed"})):
         if not isinstance(table, dict):
             raise ScenarioError(f"{name}: must be a table")
+        if set(table) - known:
+            raise ScenarioError(f"{name}.{min(set(table) - known)}: unknown field (known: {', '.join(sorted(known))})")
     robot = Robot(radius=float(_number(robot, "radius", "robot.", 0.0, default=0.0)),
                   speed=float(_number(robot, "speed", "robot.", 0.0, strictly=True)))
     dt = float(_number(sim, "dt", "sim.", 0.0, strictly=True))

@@ -18,7 +18,7 @@ MAPS = Path(__file__).resolve().parents[2] / "maps"
 
 
 @dataclass(frozen=True)
-class Problem:
+class Case:
     """One planning problem: ``map_file`` with ``start`` and ``goal`` cells (None: the defaults)."""
 
     family: str
@@ -43,27 +43,27 @@ def _cell(cell) -> str:
     return "default" if cell is None else f"{cell[0]},{cell[1]}"
 
 
-def _movingai(family: str, name: str, start, goal) -> Problem:
+def _movingai(family: str, name: str, start, goal) -> Case:
     folder = MAPS if name.startswith("Berlin") else MAPS / "movingai"
-    return Problem(family, folder / f"{name}.map", start, goal)
+    return Case(family, folder / f"{name}.map", start, goal)
 
 
 # One problem a family: short enough that a default study (every family, 5 seeds, 24 trials)
 # finishes within 30 minutes on two cores (25 min 15 s measured). The Moving AI problems are rows
 # of the benchmark's exact_optima.json (scen index in the comment).
-FAMILIES: dict[str, tuple[Problem, ...]] = {
-    "paper": (Problem("paper", MAPS / "complex_1.png"),),                          # figure 6
-    "maze": (Problem("maze", MAPS / "maze.png"),),                                 # 14 x 14 cells
+FAMILIES: dict[str, tuple[Case, ...]] = {
+    "paper": (Case("paper", MAPS / "complex_1.png"),),                          # figure 6
+    "maze": (Case("maze", MAPS / "maze.png"),),                                 # 14 x 14 cells
     "room": (_movingai("room", "8room_000", (55, 5), (36, 65)),),                  # scen 194
     "random": (_movingai("random", "random512-10-0", (340, 283), (333, 217)),),    # scen 167
     "street": (_movingai("street", "Berlin_0_256", (106, 165), (145, 27)),),       # scen 465
 }
 
 # Other problems a --maps name can pick (not in the default study).
-EXTRA: tuple[Problem, ...] = (
-    Problem("paper", MAPS / "one_obstacle.png"),
-    Problem("paper", MAPS / "complex_2.png"),
-    Problem("paper", MAPS / "figure1_maze.png"),
+EXTRA: tuple[Case, ...] = (
+    Case("paper", MAPS / "one_obstacle.png"),
+    Case("paper", MAPS / "complex_2.png"),
+    Case("paper", MAPS / "figure1_maze.png"),
     _movingai("maze", "maze512-4-0", (229, 343), (188, 326)),                      # scen 195
     _movingai("room", "32room_000", (173, 448), (226, 465)),                       # scen 190
     _movingai("random", "random512-25-0", (57, 51), (104, 8)),                     # scen 184
@@ -75,19 +75,19 @@ class ProblemError(ValueError):
     """A --maps name that is no family, no known map and no map file."""
 
 
-def select(names: list[str] | None) -> list[Problem]:
+def select(names: list[str] | None) -> list[Case]:
     """The problems ``names`` pick (every family when None or empty), each once, in order."""
     if not names:
         return [p for family in FAMILIES.values() for p in family]
     known = [p for family in FAMILIES.values() for p in family] + list(EXTRA)
-    chosen: list[Problem] = []
+    chosen: list[Case] = []
     for name in names:
         if name in FAMILIES:
             picked = list(FAMILIES[name])
         else:
             picked = [p for p in known if p.map_file.stem == Path(name).stem and Path(name).suffix in ("", p.map_file.suffix)]
             if not picked and Path(name).is_file():
-                picked = [Problem("custom", Path(name).resolve())]
+                picked = [Case("custom", Path(name).resolve())]
         if not picked:
             raise ProblemError(f"--maps: {name!r} is no family ({', '.join(FAMILIES)}), no study map and no map file")
         chosen += [p for p in picked if p not in chosen]
@@ -106,9 +106,9 @@ class Maps:
         return self._loaded[path]
 
 
-def optima(problems: list[Problem], cache: Path, maps: Maps, progress=None) -> dict[str, float]:
+def optima(problems: list[Case], cache: Path, maps: Maps, progress=None) -> dict[str, float]:
     """The exact optimum (px) of every problem, by ``problem.name``; read from ``cache`` (a JSON
-    file keyed by :meth:`Problem.key`) where it is there, else computed by the exact planner and
+    file keyed by :meth:`Case.key`) where it is there, else computed by the exact planner and
     added to the file (written whole, then renamed, so concurrent studies never corrupt it)."""
     from mnhs_taichi import PlannerConfig, plan
 

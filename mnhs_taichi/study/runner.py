@@ -19,7 +19,7 @@ import optuna
 from optuna.trial import TrialState
 
 from mnhs_taichi.study import space
-from mnhs_taichi.study.problems import Maps, Problem
+from mnhs_taichi.study.problems import Maps, Case
 
 FAILED_RATIO = 2.0      # a run without a path counts as twice the optimum in the quality objective
 DIRECTIONS = ("minimize", "minimize")
@@ -32,7 +32,7 @@ class Settings:
 
     name: str
     storage: str
-    problems: tuple[Problem, ...]
+    problems: tuple[Case, ...]
     optima: dict
     seeds: int
     trials: int
