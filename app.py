@@ -229,8 +229,8 @@ def planned(args, config, planner, recorder, interrupted: list):
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", BackendWarning)
-            if config.planner == "mnhs":
-                arch = "none (grid search)"
+            if config.planner == "mnhs" and config.alpha > 1:
+                arch = "none (grid search in Python: more than one neuron)"
             elif not planner.reachable:
                 arch = "none (start and goal are not connected)"
             else:

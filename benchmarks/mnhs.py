@@ -1,4 +1,6 @@
-"""Grid MNHS benchmark on Moving AI 512 x 512 scenarios, side by side with a minimal heapq A*.
+"""Grid MNHS benchmark on Moving AI 512 x 512 scenarios, side by side with a minimal heapq A*: the
+compiled A* kernel (``kernels/gridsearch.py``), the Python A* loop it is the twin of, and MNHS with
+two and three neurons (the general core), all in one run.
 
     python benchmarks/mnhs.py [--per-map 12]
 
@@ -62,9 +64,14 @@ def heapq_astar(free: np.ndarray, start, goal) -> tuple[float, int]:
 
 
 def main() -> None:
+    import mnhs_taichi
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--per-map", type=int, default=12)
     args = parser.parse_args()
+    mnhs_taichi.init("cpu")
+    warm = load_map(MOVINGAI / "maze512-1-0.map").free
+    mnhs_grid(warm, *np.argwhere(warm)[[0, -1]][:, ::-1].tolist(), alpha=1, core="compiled")   # compiles once
     print(f"# grid MNHS vs heapq A* ({args.per_map} longest scenarios per map)\n")
     print("| map | planner | time s | expanded | expansions / s | time vs heapq A* | costs = published |")
     print("|---|---|---:|---:|---:|---:|---|")
@@ -76,12 +83,13 @@ def main() -> None:
         t0 = time.perf_counter()
         expanded = sum(heapq_astar(free, p.start, p.goal)[1] for p in problems)
         rows["heapq A*"] = (time.perf_counter() - t0, expanded, True)
-        for alpha in (1, 2, 3):
+        for label, alpha, core in (("A* compiled (kernel)", 1, "compiled"), ("A* Python loop", 1, "python"),
+                                   ("MNHS alpha=2", 2, "general"), ("MNHS alpha=3", 3, "general")):
             t0 = time.perf_counter()
-            results = [mnhs_grid(free, p.start, p.goal, alpha=alpha) for p in problems]
+            results = [mnhs_grid(free, p.start, p.goal, alpha=alpha, core=core) for p in problems]
             elapsed = time.perf_counter() - t0
             exact = all(abs(r.cost - p.optimal) <= tolerance(p.optimal) for r, p in zip(results, problems))
-            rows[f"MNHS alpha={alpha}"] = (elapsed, sum(r.expanded for r in results), exact)
+            rows[label] = (elapsed, sum(r.expanded for r in results), exact)
         base = rows["heapq A*"][0]
         for planner, (elapsed, expanded, exact) in rows.items():
             totals.setdefault(planner, [0.0, 0])

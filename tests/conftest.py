@@ -25,3 +25,12 @@ def movingai() -> Path:
 
 def random_grid(rng: np.random.Generator, shape, density: float) -> np.ndarray:
     return rng.random(shape) >= density
+
+
+def obstacle_gap(shape, centre, size, radius, point):
+    """Distance from the robot disc to the obstacle (< 0: overlap); centre, point (..., 2)."""
+    offset = np.asarray(point, dtype=float) - centre
+    if shape == "disc":
+        return np.hypot(offset[..., 0], offset[..., 1]) - size - radius
+    d = np.maximum(np.abs(offset) - np.asarray(size) / 2, 0.0)
+    return np.hypot(d[..., 0], d[..., 1]) - radius

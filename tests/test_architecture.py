@@ -15,8 +15,9 @@ FORBIDDEN = {
                  "mnhs_taichi.search", "mnhs_taichi.maps", "taichi", "kernels", "rerun"},
     "maps": {"mnhs_taichi.engine", "mnhs_taichi.sim", "mnhs_taichi.exact", "mnhs_taichi.output",
              "mnhs_taichi.search", "mnhs_taichi.sight", "mnhs_taichi.problem", "taichi", "kernels", "rerun"},
+    # The search's compiled twin is a kernel; its adapter (search/compiled.py) calls it.
     "search": {"mnhs_taichi.engine", "mnhs_taichi.sim", "mnhs_taichi.exact", "mnhs_taichi.output",
-               "mnhs_taichi.maps", "mnhs_taichi.sight", "taichi", "kernels", "rerun"},
+               "mnhs_taichi.maps", "mnhs_taichi.sight", "taichi", "rerun"},
     "engine": {"mnhs_taichi.sim", "mnhs_taichi.exact", "mnhs_taichi.output", "mnhs_taichi.study", "taichi",
                "kernels", "rerun"},
     "exact": {"mnhs_taichi.sim", "mnhs_taichi.output", "mnhs_taichi.study", "rerun"},

@@ -1,8 +1,8 @@
 """The documentation as a reader meets it: the README is the front door, every link lands, the options
 page is the parser's own, and the summary the README shows is what the command prints."""
 
+import importlib.util
 import re
-import sys
 
 from cli import run_app
 from conftest import PROJECT
@@ -39,11 +39,9 @@ def test_every_link_of_the_readme_and_the_docs_lands():
 
 
 def test_the_options_page_is_the_parser_s_own():
-    sys.path.insert(0, str(PROJECT))
-    try:
-        import app
-    finally:
-        sys.path.remove(str(PROJECT))
+    spec = importlib.util.spec_from_file_location("app", PROJECT / "app.py")
+    app = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(app)
     flags = {flag for action in app.build_parser()._actions for flag in action.option_strings} - {"-h", "--help"}
     page = (DOCS / "options.md").read_text()
     assert page == app.options_markdown() + "\n", "docs/options.md is stale: python app.py --options-markdown > docs/options.md"

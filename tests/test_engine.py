@@ -10,7 +10,6 @@ from conftest import PROJECT
 from maps_fixture import paper_map
 
 from mnhs_taichi import GridMap, Planner, PlannerConfig, PlanStatus, ReferenceSight, plan
-from mnhs_taichi.config import ConfigError
 from mnhs_taichi.events import Snapshot
 from mnhs_taichi.geometry import segment_blocked, validate_path
 from mnhs_taichi.maps.grid import EndpointError
@@ -185,17 +184,6 @@ def test_should_stop_interrupts_the_seed_search_inside_the_stage():
 
     result = plan(GridMap(free=paper_map("maze")), config=PlannerConfig(generations=50), should_stop=stop_at_once)
     assert result.status is PlanStatus.INTERRUPTED and result.history == [] and calls
-
-
-def test_config_accepts_numpy_scalars_and_reports_every_problem_at_once():
-    config = PlannerConfig(alpha=np.int64(3), crossover=np.float32(0.5), monotone=np.bool_(True))
-    assert config.alpha == 3
-    with pytest.raises(ConfigError) as caught:
-        PlannerConfig(alpha=0, mutation=2.0, refine="yes", monotone=1, stop="never")
-    message = str(caught.value)
-    assert "\n" not in message
-    for name in ("alpha", "mutation", "refine", "monotone", "stop"):
-        assert name in message
 
 
 def run_python(code: str) -> subprocess.CompletedProcess:

@@ -220,19 +220,50 @@ def test_grid_costs_equal_the_published_moving_ai_optima(movingai, name):
 
 
 @pytest.mark.parametrize("connectivity,heuristic", [(8, "euclidean"), (4, "euclidean"), (8, "squared")])
-def test_the_specialised_a_star_loop_is_the_general_core(connectivity, heuristic):
+def test_the_compiled_and_the_specialised_a_star_are_the_general_core(taichi_cpu, connectivity, heuristic):
+    # The general core is the reference: the same cost, expansions, discovery order and trace.
     rng = np.random.default_rng(3)
     found = 0
     for _ in range(6):
         free = rng.random((40, 50)) >= 0.3
         free[0, 0] = free[-1, -1] = True
-        runs = []
-        for core in ("auto", "general"):
-            runs.append(mnhs_grid(free, (0, 0), (49, 39), alpha=1, connectivity=connectivity,
-                                  heuristic=heuristic, record=True, core=core))
-        fast, core = runs
-        assert fast.status == core.status and fast.cost == core.cost and fast.expanded == core.expanded
-        assert np.array_equal(fast.path, core.path) and np.array_equal(fast.order, core.order)
-        assert np.array_equal(fast.trace, core.trace)
-        found += fast.status is SearchStatus.FOUND
+        reference = mnhs_grid(free, (0, 0), (49, 39), alpha=1, connectivity=connectivity, heuristic=heuristic,
+                              record=True, core="general")
+        for core in ("compiled", "python"):
+            fast = mnhs_grid(free, (0, 0), (49, 39), alpha=1, connectivity=connectivity, heuristic=heuristic,
+                             record=True, core=core)
+            assert fast.status == reference.status and fast.cost == reference.cost
+            assert fast.expanded == reference.expanded and np.array_equal(fast.path, reference.path)
+            assert np.array_equal(fast.order, reference.order) and np.array_equal(fast.trace, reference.trace)
+        found += reference.status is SearchStatus.FOUND
     assert found >= 2
+
+
+def test_the_compiled_a_star_is_the_python_loop_16_connected_and_on_a_large_maze(taichi_cpu, movingai):
+    # 16-connected (the seed search's moves) has no general-core twin: the Python loop is the reference.
+    rng = np.random.default_rng(8)
+    for _ in range(4):
+        free = rng.random((50, 60)) >= 0.25
+        free[0, 0] = free[-1, -1] = True
+        one, two = (mnhs_grid(free, (0, 0), (59, 49), alpha=1, connectivity=16, record=True, core=core)
+                    for core in ("compiled", "python"))
+        assert one.cost == two.cost and one.expanded == two.expanded and np.array_equal(one.trace, two.trace)
+    maze = load_map(movingai / "maze512-1-0.map").free
+    ys, xs = np.nonzero(maze)
+    start, goal = (int(xs[0]), int(ys[0])), (int(xs[-1]), int(ys[-1]))
+    one, two = (mnhs_grid(maze, start, goal, alpha=1, core=core) for core in ("compiled", "python"))
+    # > 100,000 expansions: the heap grows, the search runs in several slices.
+    assert one.expanded == two.expanded > 100_000 and one.cost == two.cost
+    assert np.array_equal(one.path, two.path) and np.array_equal(one.order, two.order)
+
+
+def test_an_interrupt_reaches_the_compiled_search_between_slices(taichi_cpu, movingai):
+    from mnhs_taichi.search.core import SearchInterrupted
+
+    maze = load_map(movingai / "maze512-1-0.map").free
+    ys, xs = np.nonzero(maze)
+    polls = []
+    with pytest.raises(SearchInterrupted):
+        mnhs_grid(maze, (int(xs[0]), int(ys[0])), (int(xs[-1]), int(ys[-1])), alpha=1, core="compiled",
+                  interrupt=lambda: polls.append(1) or True)
+    assert len(polls) == 1   # the poll before the first expansion

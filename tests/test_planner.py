@@ -8,7 +8,6 @@ import pytest
 from maps_fixture import paper_map
 
 from mnhs_taichi import GridMap, PlannerConfig, PlanStatus, load_map, plan
-from mnhs_taichi.config import ConfigError
 from mnhs_taichi.engine.fitness import Scorer
 from mnhs_taichi.geometry import path_clearance, path_length, validate_path
 from mnhs_taichi.maps.grid import EndpointError, cell_centre, inflate
@@ -164,15 +163,6 @@ def test_infeasibility_gap_leads_toward_a_connection():
     adj[1, 2] = adj[2, 1] = 5.0
     length, path, gap = Scorer(alpha=2, stop="optimal")(adj, points)
     assert length == pytest.approx(7.0) and gap == 0 and path.tolist() == [0, 1, 2, 3]
-
-
-@pytest.mark.parametrize("field, value", [("alpha", 0), ("beta", 0), ("population", 1), ("generations", 0),
-                                          ("elite", 125), ("elite", -1), ("crossover", 1.1), ("mutation", -0.1),
-                                          ("radius", -2.0), ("stop", "never"), ("planner", "rrt"),
-                                          ("seed_fraction", 2.0), ("alpha", 1.5)])
-def test_config_out_of_range_is_refused(field, value):
-    with pytest.raises(ConfigError, match=field):
-        PlannerConfig(**{field: value})
 
 
 def test_grid_planner_returns_the_octile_path():

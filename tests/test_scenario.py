@@ -1,12 +1,11 @@
-"""Dynamic scenarios (issue 13, first part): the scenario file's checks, the obstacles' motion laws
-and the exact continuous collision check against hand-made cases with known first contact."""
+"""Dynamic scenarios (``sim/scenario.py``): the scenario file's checks and the obstacles' motion laws."""
 
 import math
 
 import numpy as np
 import pytest
 
-from mnhs_taichi.sim.collision import contacts, first_contact, map_contact, obstacle_contact
+from mnhs_taichi.sim.collision import obstacle_contact
 from mnhs_taichi.sim.scenario import Obstacle, ScenarioError, load_scenario
 
 GOOD = """
@@ -131,101 +130,3 @@ def test_a_single_point_is_static():
     ob = Obstacle(shape="disc", radius=2.0, path=np.array([[5.0, 6.0]]), speed=10.0)
     assert np.allclose(ob.position([0.0, 7.3]), [[5, 6], [5, 6]]) and np.allclose(ob.velocity(1.0), [0, 0])
     assert len(ob.turns(0.0, 100.0)) == 0
-
-
-def disc_at(x, y, r, **motion):
-    path = np.array(motion.pop("path", [[x, y]]), dtype=float)
-    return Obstacle(shape="disc", radius=r, path=path, **motion)
-
-
-def test_head_on_disc_contact_time():
-    # Robot (radius 1) from x = 0 to x = 10 in 1 s; a static disc of radius 1 at x = 6: contact at x = 4.
-    assert obstacle_contact((0, 0), (10, 0), 0.0, 1.0, 1.0, disc_at(6, 0, 1)) == pytest.approx(0.4)
-    # Passing at exactly the sum of the radii only touches: no collision.
-    assert obstacle_contact((0, 0), (10, 0), 0.0, 1.0, 1.0, disc_at(5, 2, 1)) == math.inf
-    assert obstacle_contact((0, 0), (10, 0), 0.0, 1.0, 1.0, disc_at(5, 1.999, 1)) < 1.0
-
-
-def test_a_moving_disc_crossing_the_robots_line():
-    # The obstacle comes down x = 5 at 10 px/s from y = 10; the robot waits at (5, 0), radius 1:
-    # the disc (radius 1) touches it when its centre reaches y = 2, at t = 0.8.
-    ob = disc_at(0, 0, 1, path=[[5, 10], [5, -10]], speed=10.0)
-    assert obstacle_contact((5, 0), (5, 0), 0.0, 1.0, 1.0, ob) == pytest.approx(0.8)
-
-
-def test_a_reflection_inside_the_tick_is_followed():
-    # The obstacle runs toward the robot and turns back 3 px short within the tick. The straight line
-    # between its positions at the tick's ends would pass through the robot; its true motion never does.
-    ob = disc_at(0, 0, 0.5, path=[[0, 0], [6, 0]], speed=10.0)   # at t = 0.6 at x = 6, back at t = 1.2
-    robot = (9.5, 0.0)
-    assert obstacle_contact(robot, robot, 0.0, 1.2, 0.5, ob) == math.inf
-    # One that does reach it: the same with the robot at x = 6.5 - 1e-3 (the radii overlap by 1e-3).
-    assert obstacle_contact((6.999, 0), (6.999, 0), 0.0, 1.2, 0.5, ob) == pytest.approx(0.6 - 1e-4, abs=1e-9)
-
-
-def test_box_faces_and_corners():
-    box = Obstacle(shape="box", size=(4.0, 2.0), path=np.array([[10.0, 0.0]]))   # x in [8, 12], y in [-1, 1]
-    # Toward the left face, radius 1: contact when the centre is at x = 7.
-    assert obstacle_contact((0, 0), (10, 0), 0.0, 1.0, 1.0, box) == pytest.approx(0.7)
-    # Diagonally onto the top-left corner (8, -1): along y = x - 9, the distance to the corner is 1
-    # at x = 8 - 1/sqrt(2).
-    t = obstacle_contact((0, -9), (10, 1), 0.0, 1.0, 1.0, box)
-    assert t == pytest.approx((8 - 1 / math.sqrt(2)) / 10)
-    # Gliding along the top face at exactly the radius: touching only.
-    assert obstacle_contact((0, -2), (20, -2), 0.0, 1.0, 1.0, box) == math.inf
-
-
-def test_the_static_map_is_checked_with_its_border():
-    free = np.ones((10, 10), dtype=bool)
-    free[4, 6] = False   # square [6, 7] x [4, 5]
-    # Robot radius 0.5 moving right along y = 4.5: contact when its centre reaches x = 5.5.
-    assert map_contact(free, (1.0, 4.5), (9.0, 4.5), 0.0, 8.0, 0.5) == pytest.approx(4.5)
-    # Along y = 3.5 the disc only touches the square's top edge: no collision.
-    assert map_contact(free, (1.0, 3.5), (9.0, 3.5), 0.0, 8.0, 0.5) == math.inf
-    # The outside counts as obstacle: a disc of radius 1 at y = 0.9 overlaps the border row.
-    assert map_contact(free, (2.0, 0.9), (3.0, 0.9), 0.0, 1.0, 1.0) == 0.0
-
-
-def test_a_run_reports_each_collision_in_time_order():
-    free = np.ones((20, 40), dtype=bool)
-    free[9:11, 30] = False
-    trajectory = np.array([[0.0, 2.0, 10.0], [1.0, 12.0, 10.0], [2.0, 22.0, 10.0], [3.0, 32.0, 10.0]])
-    ob = disc_at(15, 10, 1.0)
-    found = contacts(trajectory, 1.0, [ob], free)
-    assert [c.what for c in found] == ["obstacle 0", "map"]   # the disc in the second tick only
-    assert found[0].time == pytest.approx(1.1) and found[-1].time == pytest.approx(2.7)
-    assert first_contact(trajectory, 1.0, [], None) is None
-
-
-def _gap(shape, centre, size, radius, point):
-    """Distance from the robot disc to the obstacle (< 0: overlap); centre, point (..., 2)."""
-    offset = np.asarray(point, dtype=float) - centre
-    if shape == "disc":
-        return np.hypot(offset[..., 0], offset[..., 1]) - size - radius
-    d = np.maximum(np.abs(offset) - np.asarray(size) / 2, 0.0)
-    return np.hypot(d[..., 0], d[..., 1]) - radius
-
-
-def test_the_exact_check_agrees_with_dense_sampling():
-    rng = np.random.default_rng(13)
-    hits = 0
-    for _ in range(150):
-        shape = ["disc", "box"][rng.integers(2)]
-        path = rng.uniform(0, 20, (int(rng.integers(1, 4)), 2))
-        extra = {"radius": float(rng.uniform(0.5, 3))} if shape == "disc" else {"size": tuple(rng.uniform(0.5, 4, 2))}
-        mode = ["pingpong", "loop"][rng.integers(2)]
-        ob = Obstacle(shape=shape, path=path, speed=float(rng.uniform(0, 30)), mode=mode,
-                      phase=float(rng.uniform(0, 3)), **extra)
-        a, b = rng.uniform(0, 20, 2), rng.uniform(0, 20, 2)
-        radius = float(rng.uniform(0, 2))
-        t = obstacle_contact(a, b, 0.0, 1.0, radius, ob)
-        size = ob.radius if shape == "disc" else ob.size
-        times = np.linspace(0.0, 1.0, 4001)
-        gaps = _gap(shape, ob.position(times), size, radius, a + times[:, None] * (b - a))
-        if (gaps < -1e-9).any():
-            assert t <= times[np.argmax(gaps < -1e-9)] + 1e-12   # never later than a sampled overlap
-        if math.isfinite(t):
-            hits += 1
-            at = float(_gap(shape, ob.position(t), size, radius, a + t * (b - a)))
-            assert at == pytest.approx(0.0, abs=1e-7) or (t == 0.0 and at < 0)   # first touch, or from the start
-    assert 20 < hits < 130

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from cli import run_app
 from rrd import read_recording
-from test_scenario import _gap
+from conftest import obstacle_gap
 
 from mnhs_taichi import PlannerConfig
 from mnhs_taichi.sim.collision import map_contact, obstacle_contact
@@ -227,7 +227,7 @@ def dense_gap(trajectory, scenario) -> float:
         robot = np.stack([ax + s * (bx - ax), ay + s * (by - ay)], axis=1)
         for ob in scenario.obstacles:
             size = ob.radius if ob.shape == "disc" else ob.size
-            gap = _gap(ob.shape, ob.position(t0 + s * (t1 - t0)), size, scenario.robot.radius, robot)
+            gap = obstacle_gap(ob.shape, ob.position(t0 + s * (t1 - t0)), size, scenario.robot.radius, robot)
             least = min(least, float(gap.min()))
     return least
 

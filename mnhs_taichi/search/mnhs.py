@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mnhs_taichi.search import compiled
 from mnhs_taichi.search.core import SearchInterrupted, Found, _search, _search_grid_one  # noqa: F401  (SearchInterrupted: API)
 
 STOPS = ("optimal", "first")
@@ -111,7 +112,7 @@ def _result(found: Found, path: np.ndarray, order: np.ndarray, trace) -> SearchR
                         order=order, trace=trace)
 
 
-CORES = ("auto", "general")   # the search seam of mnhs_grid
+CORES = ("auto", "compiled", "python", "general")   # the search seam of mnhs_grid
 
 
 def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int = 8,
@@ -127,14 +128,17 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
     ``.path`` and ``.order`` are (K, 2) int cells (x, y); the cost is in cells. ``interrupt``: polled
     every 1024 steps, :class:`SearchInterrupted` when it returns True.
 
-    ``core`` is the search seam: ``"auto"`` runs A* (``alpha = 1``) in the specialised grid loop
-    of ``core.py`` (the same expansions in the same order as the general core), ``"general"``
-    always runs the general multi-neuron core.
+    ``core`` is the search seam. With one neuron (A*), ``"compiled"`` runs the Taichi kernel of
+    ``kernels/gridsearch.py`` (``compiled.py``), ``"python"`` the specialised loop of ``core.py``,
+    ``"general"`` the general multi-neuron core: all three expand the same nodes in the same order.
+    ``"auto"`` picks the kernel when Taichi runs (or will start) on the CPU, where a serial kernel
+    is native code, and the Python loop on a GPU backend, where it would be one GPU thread. More
+    neurons always run the general core.
     """
     _check(alpha, stop)
     if core not in CORES:
         raise ValueError(f"core must be one of {', '.join(CORES)}, got {core!r}")
-    specialised = alpha == 1 and core == "auto"
+    specialised = alpha == 1 and core != "general"
     if connectivity not in (4, 8, 16):
         raise ValueError(f"connectivity must be 4, 8 or 16, got {connectivity!r}")
     if connectivity == 16 and not specialised:
@@ -148,7 +152,7 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
             raise ValueError(f"{role} ({x},{y}) is not a free cell of the {width}x{height} grid")
     pad = 2 if connectivity == 16 else 1   # a border of blocked cells as deep as the longest move
     stride = width + 2 * pad
-    cells = bytes(np.pad(free, pad, constant_values=False).astype(np.uint8).ravel())
+    padded = np.pad(free, pad, constant_values=False).astype(np.uint8).ravel()
     straight = (1, -1, stride, -stride)
     diagonal = tuple((dy * stride + dx, dx, dy * stride) for dx in (1, -1) for dy in (1, -1))
     if connectivity == 4:
@@ -178,7 +182,14 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
 
     source = (start[1] + pad) * stride + start[0] + pad
     target = goal_y * stride + goal_x
-    if specialised:   # A*: the specialised loop, the same expansions in the same order
+    kernel = specialised and (core == "compiled" or (core == "auto" and compiled.running_on_cpu()))
+    cells = None if kernel else bytes(padded)
+    if kernel:
+        moves = ([(o, 0, 0, 1.0) for o in straight] + [(o, x, y, SQRT2) for o, x, y in diagonal]
+                 + [(o, x, y, math.sqrt(5.0)) for o, x, y in knight])
+        found = compiled.grid_astar(padded, source, target, moves, stride, (goal_x, goal_y), heuristic == "squared",
+                                    record, interrupt)
+    elif specialised:   # A*: the specialised loop, the same expansions in the same order
         found = _search_grid_one(cells, source, target, straight, diagonal, h, record, interrupt, knight)
     else:
         found = _search(source, target, len(cells), expand, h, alpha, stop, record, interrupt)
