@@ -8,14 +8,15 @@ examples:
 exit status: 0 path found (with --scenario: the goal reached without a collision), 1 no path found
 (the goal not reached in the time limit, or a collision; the recording is still written), 2 bad
 input (one line on stderr naming the problem), 130 interrupted by Ctrl-C (what was done so far is
-recorded; a second Ctrl-C stops at once without a recording).
+recorded; a second Ctrl-C stops at once without a recording), 141 stdout closed early (| head).
 """
 
+import os
 import signal
 import sys
 import warnings
 
-EXIT_FOUND, EXIT_NO_PATH, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_FOUND, EXIT_NO_PATH, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_CLOSED_PIPE = 0, 1, 2, 130, 141
 SPEED_RANGE = (1e-2, 1e6)   # px/s: the replay must fit Rerun's nanosecond timeline
 VALUE_OPTIONS = ("--start", "--goal", "--start-m", "--goal-m")
 
@@ -171,6 +172,10 @@ def prepare(args):
         raise BadInput(f"--seed must be an integer >= 0, got {args.seed}")
     low, high = SPEED_RANGE
     if not (math.isfinite(args.speed) and low <= args.speed <= high):
+        if args.speed_m is not None:
+            scale = grid_map.resolution
+            raise BadInput(f"--speed-m must be a number of m/s in [{low * scale:g}, {high * scale:g}] on this map, "
+                           f"got {args.speed_m:g}")
         raise BadInput(f"--speed must be a number of px/s in [{low:g}, {high:g}], got {args.speed:g}")
     if args.path_out is not None:
         pathfile.check_target(args.path_out, grid_map.has_scale)
@@ -207,7 +212,6 @@ def in_metres(args, grid_map) -> None:
 
 def open_viewer(out) -> None:
     """Start the Rerun viewer on the recording, or say in one line why it cannot start here."""
-    import os
     import subprocess
 
     if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
@@ -318,7 +322,8 @@ def prepare_scenario(args, argv: list[str]):
     from mnhs_taichi.maps import MAPS
     from mnhs_taichi.output.files import check_target
     from mnhs_taichi.output.recording import SimRecorder
-    from mnhs_taichi.sim.scenario import load_scenario
+    from mnhs_taichi.sim.scenario import check_on_map, load_scenario
+    from mnhs_taichi.sim.world import shifted
 
     if args.scenario is None:
         raise BadInput("--metrics needs --scenario")
@@ -335,6 +340,7 @@ def prepare_scenario(args, argv: list[str]):
     project = Path(__file__).resolve().parent
     scenario = load_scenario(args.scenario)
     problem = Problem.build(load_map(scenario.map_path(MAPS)), scenario.robot.radius, scenario.start, scenario.goal)
+    check_on_map(shifted(scenario, scenario.seed if args.seed is None else args.seed), problem.shape)
     if not problem.reachable:
         raise BadInput(f"{args.scenario}: start and goal are not connected on the map (robot radius "
                        f"{scenario.robot.radius:g})")
@@ -389,6 +395,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("app.py: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:   # the reader of stdout went away (| head): end quietly, as a pipe's writer does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_CLOSED_PIPE
     finally:
         signal.signal(signal.SIGINT, previous)
 

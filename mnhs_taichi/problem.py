@@ -49,7 +49,7 @@ class Problem:
         cell ``start`` to cell ``goal`` ((x, y) ints; None = SPEC's defaults). Raises
         :class:`EndpointError` for an endpoint off the map or not free with the radius."""
         grid_map = as_grid_map(m)
-        grown, start, goal = problem_grid(grid_map.free, radius, start, goal)
+        grown, start, goal = problem_grid(grid_map.free, radius, start, goal, unknown=grid_map.unknown)
         return cls(map=grid_map, radius=float(radius), free=grid_map.free, grown=grown, start=start, goal=goal,
                    source=cell_centre(start), target=cell_centre(goal))
 

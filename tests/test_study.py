@@ -160,3 +160,86 @@ def test_beating_the_paper_counts_lengths_equal_to_1e_6():
     assert not report.beats(trial(1.0000101, 5.0), paper, "f")     # the same on both
     assert not report.beats(trial(1.0, 6.0), paper, "f")           # shorter but slower
 
+
+
+def test_an_out_folder_that_cannot_be_made_is_bad_input(tmp_path, block_map):
+    done = study(tmp_path, "--maps", block_map, "--seeds", 1, "--trials", 1, "--out", "/sys/study")
+    assert done.returncode == 2 and done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
+    assert done.stderr.startswith("study: error: --out /sys/study: cannot be written")
+
+
+def test_another_study_s_results_are_never_overwritten(tmp_path, block_map):
+    first = study(tmp_path, "--maps", block_map, "--seeds", 1, "--trials", 1, "--name", "mine", "--quiet")
+    assert first.returncode == 0, first.stderr
+    summary = (tmp_path / "studies" / "mine" / "summary.md").read_text()
+    (tmp_path / "studies" / "mine" / "study.log").unlink()   # as in a fresh clone: results, no storage
+    again = study(tmp_path, "--maps", block_map, "--seeds", 1, "--trials", 1, "--name", "mine", "--quiet")
+    assert again.returncode == 2 and "holds the results of another study" in again.stderr
+    grid = study(tmp_path, "--maps", block_map, "--seeds", 1, "--grid", "--trials", 1, "--out", "studies/mine")
+    assert grid.returncode == 2 and "holds the results of another study" in grid.stderr
+    assert (tmp_path / "studies" / "mine" / "summary.md").read_text() == summary
+
+
+def test_two_commands_on_one_storage_sample_differently(tmp_path, block_map):
+    shared = tmp_path / "shared.log"
+    args = ("--maps", block_map, "--seeds", 1, "--trials", 10, "--storage", shared, "--quiet")
+    runs = [subprocess.Popen([sys.executable, "-m", "mnhs_taichi.study", *map(str, args), "--out", f"out{k}"],
+                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env={**os.environ, "PYTHONWARNINGS": "ignore", "PYTHONPATH": str(PROJECT)})
+            for k in range(2)]
+    assert [run.wait(timeout=600) for run in runs] == [0, 0], [run.stderr.read() for run in runs]
+    import optuna
+
+    trials = optuna.load_study(study_name="default", storage=optuna.storages.JournalStorage(
+        optuna.storages.journal.JournalFileBackend(str(shared)))).get_trials()
+    sampled = [tuple(sorted(t.params.items())) for t in trials if "fixed_params" not in t.system_attrs]
+    assert len(sampled) >= 6 and len(set(sampled)) == len(sampled)   # none repeats another's parameters
+
+
+def test_the_same_seed_with_one_worker_gives_the_same_trials(tmp_path, block_map):
+    params = []
+    for name in ("one", "two"):
+        done = study(tmp_path, "--maps", block_map, "--seeds", 1, "--trials", 4, "--seed", 7, "--name", name, "--quiet")
+        assert done.returncode == 0, done.stderr
+        params.append([{k: row[k] for k in PARAMS} for row in table(tmp_path / "studies" / name / "trials.csv")])
+    assert params[0] == params[1] and len(params[0]) == 4
+
+
+@pytest.mark.slow
+def test_ctrl_c_keeps_the_finished_trials_and_the_same_command_resumes(tmp_path, block_map):
+    import signal
+    import time
+
+    import optuna
+
+    # 30 trials of 3 runs: far more than run before the interrupt, however fast this machine is.
+    args = [sys.executable, "-m", "mnhs_taichi.study", "--maps", str(block_map), "--seeds", "3",
+            "--trials", "30", "--name", "cut"]
+    env = {**os.environ, "PYTHONWARNINGS": "ignore", "PYTHONPATH": str(PROJECT)}
+    log = tmp_path / "studies" / "cut" / "study.log"
+
+    def trials():
+        storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(log)))
+        return optuna.load_study(study_name="cut", storage=storage).get_trials()
+
+    process = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline:   # wait until the first trial has finished
+        time.sleep(0.5)
+        if log.exists() and any(t.state == optuna.trial.TrialState.COMPLETE for t in trials()):
+            break
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    assert "Traceback" not in stderr and "interrupted" in stderr
+    kept = [t for t in trials() if t.state == optuna.trial.TrialState.COMPLETE]
+    assert 1 <= len(kept) < 30
+    assert not any(t.state == optuna.trial.TrialState.RUNNING for t in trials())
+    assert len(table(tmp_path / "studies" / "cut" / "trials.csv")) == len(kept)   # results of what finished
+    more = len(kept) + 1                          # the same study, one trial more
+    done = study(tmp_path, *args[3:-4], "--trials", more, "--name", "cut")
+    assert done.returncode == 0, done.stderr
+    assert sorted(r["trial"] for r in table(tmp_path / "studies" / "cut" / "trials.csv")) == \
+        sorted(str(t.number) for t in trials() if t.state == optuna.trial.TrialState.COMPLETE)
+    assert len(table(tmp_path / "studies" / "cut" / "trials.csv")) == more

@@ -75,11 +75,13 @@ def _nearest_in_window(free: np.ndarray, cx: float, cy: float, radius: int):
     return int(cols[k]), int(rows[k]), float(distance[k])
 
 
-def check_cell(free: np.ndarray, cell, role: str, base_free: np.ndarray | None = None) -> tuple[int, int]:
+def check_cell(free: np.ndarray, cell, role: str, base_free: np.ndarray | None = None,
+               unknown: np.ndarray | None = None) -> tuple[int, int]:
     """Validate an explicit start or goal ``cell`` (x, y) against ``free``; returns it as ints.
 
     ``base_free`` is the grid before inflation, so the message can say whether the cell is an
-    obstacle or only too close to one for the robot's radius.
+    obstacle or only too close to one for the robot's radius; ``unknown`` the map's unknown cells,
+    so it can say that the cell is unknown space instead.
     """
     x, y = (int(v) for v in cell)
     height, width = free.shape
@@ -88,11 +90,13 @@ def check_cell(free: np.ndarray, cell, role: str, base_free: np.ndarray | None =
     if not free[y, x]:
         if base_free is not None and base_free[y, x]:
             raise EndpointError(f"{role} ({x},{y}) is within the robot radius of an obstacle")
+        if unknown is not None and unknown[y, x]:
+            raise EndpointError(f"{role} ({x},{y}) is in unknown space (--unknown free lets the planner cross it)")
         raise EndpointError(f"{role} ({x},{y}) is inside an obstacle")
     return x, y
 
 
-def resolve_endpoints(free: np.ndarray, start=None, goal=None, base_free=None) -> tuple[tuple, tuple]:
+def resolve_endpoints(free: np.ndarray, start=None, goal=None, base_free=None, unknown=None) -> tuple[tuple, tuple]:
     """Start and goal cells (x, y): explicit ones validated, None -> the defaults.
 
     Default start: the free cell nearest the top-left corner; default goal: the free cell nearest
@@ -102,9 +106,9 @@ def resolve_endpoints(free: np.ndarray, start=None, goal=None, base_free=None) -
     """
     height, width = free.shape
     if start is not None:
-        start = check_cell(free, start, "start", base_free)
+        start = check_cell(free, start, "start", base_free, unknown)
     if goal is not None:
-        goal = check_cell(free, goal, "goal", base_free)
+        goal = check_cell(free, goal, "goal", base_free, unknown)
     region = free
     if (start is None or goal is None) and not (free[0, 0] and free[-1, -1]):
         region = free_region(free, start if start is not None else goal)
@@ -171,11 +175,11 @@ def connected(free: np.ndarray, a, b) -> bool:
     return bool(mask[by + 1, bx + 1])
 
 
-def problem_grid(base_free: np.ndarray, radius: float, start=None, goal=None):
+def problem_grid(base_free: np.ndarray, radius: float, start=None, goal=None, unknown=None):
     """The grid a planner plans on (obstacles grown by ``radius``) and the start and goal cells on it
     (explicit ones checked, None -> the defaults). Raises :class:`EndpointError`."""
     free = inflate(base_free, radius)
     if radius > 0 and not free.any():
         raise EndpointError(f"radius {radius:g}: no free cell is left on the map after inflation")
-    start, goal = resolve_endpoints(free, start, goal, base_free=base_free)
+    start, goal = resolve_endpoints(free, start, goal, base_free=base_free, unknown=unknown)
     return free, start, goal

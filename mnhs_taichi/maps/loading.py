@@ -18,6 +18,7 @@ from mnhs_taichi.stdio import silenced_stderr
 
 UNKNOWN_POLICIES = ("blocked", "free")
 MAPS = Path(__file__).resolve().parents[2] / "maps"   # the project's example maps
+MAX_CELLS = 50_000_000   # about 7000 x 7000: the grids of one run then fit in a few GB
 FREE_LEVEL = 206   # gray >= 206 is free: map_server's default free_thresh 0.196 (ROS's unknown grey is 205)
 
 
@@ -161,19 +162,30 @@ def _decode(path: Path) -> np.ndarray:
     import cv2
 
     data = np.fromfile(path, dtype=np.uint8)
+    if data[:8].tobytes() == b"\x89PNG\r\n\x1a\n" and len(data) >= 24:   # the size, before decoding it
+        width, height = (int.from_bytes(data[k:k + 4].tobytes(), "big") for k in (16, 20))
+        _check_size(path, width, height)
     # OpenCV and libpng log their own decoder complaints; the MapError below says it in one line.
     level = cv2.utils.logging.getLogLevel()
     cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
     try:
         with silenced_stderr():
             image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+    except (MemoryError, cv2.error):
+        raise MapError(path, "too large to decode in this machine's memory") from None
     finally:
         cv2.utils.logging.setLogLevel(level)
     if image is None:
         raise MapError(path, "not a readable image (corrupt, or a format OpenCV cannot decode)")
     if image.size == 0 or 0 in image.shape[:2]:
         raise MapError(path, "zero-size image")
+    _check_size(path, image.shape[1], image.shape[0])
     return image
+
+
+def _check_size(path: Path, width: int, height: int) -> None:
+    if width * height > MAX_CELLS:
+        raise MapError(path, f"{width} x {height} px is more than the {MAX_CELLS:,} cells a map may have")
 
 
 def _to_uint8(image: np.ndarray) -> np.ndarray:

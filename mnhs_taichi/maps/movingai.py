@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mnhs_taichi.errors import MapError
+from mnhs_taichi.errors import MapError, shown
 
 FREE = frozenset(".GS")
 BLOCKED = frozenset("@OTW")
@@ -76,7 +76,7 @@ def parse_map(path: Path) -> np.ndarray:
             body_start = number + 1
             break
         if len(words) != 2 or words[0] not in ("type", "height", "width"):
-            raise MapError(path, f"malformed .map header at line {number + 1}: {line.strip()!r}")
+            raise MapError(path, f"malformed .map header at line {number + 1}: {shown(line.strip())}")
         header[words[0]] = words[1]
     missing = [key for key in ("type", "height", "width") if key not in header]
     if body_start is None or missing:

@@ -22,7 +22,7 @@ def check_target(flag: str, path: str | Path, suffixes: tuple[str, ...], what: s
     if not path.parent.is_dir():
         raise OutputError(f"{flag} {path}: folder {path.parent} does not exist")
     try:   # the folder must take the temporary file the output is written through
-        handle, probe = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        handle, probe = temporary_beside(path)
         os.close(handle)
         os.unlink(probe)
     except OSError as error:
@@ -30,10 +30,21 @@ def check_target(flag: str, path: str | Path, suffixes: tuple[str, ...], what: s
     return path
 
 
+def temporary_beside(path: Path) -> tuple[int, str]:
+    """``(handle, name)`` of a new temporary file in ``path``'s folder, named after it, with the
+    permissions the umask gives a new file (``mkstemp`` alone makes it 0600, so the file moved into
+    place could not be read by another account, a ROS node's say)."""
+    handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    mask = os.umask(0)
+    os.umask(mask)
+    os.fchmod(handle, 0o666 & ~mask)
+    return handle, temp
+
+
 def write_atomic(path: str | Path, content: str | bytes) -> Path:
     """Write ``content`` (text is UTF-8) to ``path`` whole, then move it into place; returns the path."""
     path = Path(path)
-    handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    handle, temp = temporary_beside(path)
     try:
         with os.fdopen(handle, "wb") as out:
             out.write(content.encode() if isinstance(content, str) else content)

@@ -18,7 +18,6 @@ complete recording: the last to finish.
 import json
 import math
 import os
-import tempfile
 import uuid
 from dataclasses import asdict
 from pathlib import Path
@@ -26,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from mnhs_taichi.geometry.polyline import arc_lengths, points_at
+from mnhs_taichi.output.files import temporary_beside
 
 OBSTACLE, INFLATED, UNKNOWN, FREE = 35, 120, 180, 238
 COLOURS = {
@@ -96,7 +96,7 @@ class RerunRecorder:
         self.rr = rr
         self.path = Path(path)
         try:
-            handle, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent)
+            handle, tmp = temporary_beside(self.path)
         except OSError as error:
             raise RecordingError(f"{self.path}: cannot write in {self.path.parent}: {error.strerror}") from None
         self.tmp = Path(tmp)

@@ -133,7 +133,9 @@ def _number(table: dict, key: str, where: str, low: float = -math.inf, strictly:
         raise ScenarioError(f"{name}: missing")
     if isinstance(value, bool) or not isinstance(value, int if integer else (int, float)):
         raise ScenarioError(f"{name}: must be {'an integer' if integer else 'a number'}, got {value!r}")
-    if not math.isfinite(value) or value < low or (strictly and value == low):
+    if not math.isfinite(value):
+        raise ScenarioError(f"{name}: must be a finite number, got {value!r}")
+    if value < low or (strictly and value == low):
         raise ScenarioError(f"{name}: must be {'>' if strictly else '>='} {low:g}, got {value!r}")
     return value
 
@@ -220,3 +222,35 @@ def _scenario(data: dict, path: Path) -> Scenario:
     return Scenario(name=path.stem, map=data["map"], start=start, goal=goal, robot=robot, dt=dt,
                     time_limit=time_limit, seed=seed, obstacles=tuple(_obstacle(e, k) for k, e in enumerate(obstacles)),
                     folder=path.parent)
+
+
+MAX_TICKS = 200_000   # time_limit / dt: a day of 0.5 s ticks, and a run still ends
+
+
+def check_on_map(scenario: Scenario, shape: tuple[int, int]) -> None:
+    """The bounds a scenario must keep on its map (H, W) and tick, checked before anything runs
+    (:class:`ScenarioError` naming the field): at most ``MAX_TICKS`` ticks; no speed that crosses
+    the whole map within one tick (the diagonal / dt); no obstacle over the robot at the start at
+    t = 0, and no static one over the goal."""
+    from mnhs_taichi.sim.collision import obstacle_contact
+
+    where = f"{scenario.folder / (scenario.name + '.toml')}: "
+    ticks = scenario.time_limit / scenario.dt
+    if ticks > MAX_TICKS:
+        raise ScenarioError(f"{where}sim.dt: {scenario.dt:g} s gives {ticks:.3g} ticks in sim.time_limit "
+                            f"{scenario.time_limit:g} s; at most {MAX_TICKS}")
+    fastest = math.hypot(*shape) / scenario.dt
+    if scenario.robot.speed > fastest:
+        raise ScenarioError(f"{where}robot.speed: must be at most {fastest:.6g} px/s on this map with dt "
+                            f"{scenario.dt:g} s (faster crosses the whole map within one tick), got {scenario.robot.speed:g}")
+    start = np.add(scenario.start, 0.5)
+    goal = np.add(scenario.goal, 0.5)
+    radius = scenario.robot.radius
+    for k, ob in enumerate(scenario.obstacles):
+        if ob.speed > fastest:
+            raise ScenarioError(f"{where}obstacles[{k}].speed: must be at most {fastest:.6g} px/s on this map with dt "
+                                f"{scenario.dt:g} s (faster crosses the whole map within one tick), got {ob.speed:g}")
+        if math.isfinite(obstacle_contact(start, start, 0.0, 0.0, radius, ob)):
+            raise ScenarioError(f"{where}obstacles[{k}]: overlaps the robot at the start at t = 0")
+        if (ob.speed == 0 or ob.period == 0) and math.isfinite(obstacle_contact(goal, goal, 0.0, 0.0, radius, ob)):
+            raise ScenarioError(f"{where}obstacles[{k}]: a static obstacle over the goal")

@@ -37,7 +37,7 @@ from mnhs_taichi.sim.controller import choose_move, pieces
 from mnhs_taichi.sim.occupancy import Occupancy
 from mnhs_taichi.sim.replanners import make_replanner
 from mnhs_taichi.sim.result import SimResult
-from mnhs_taichi.sim.scenario import Scenario
+from mnhs_taichi.sim.scenario import Scenario, check_on_map
 from mnhs_taichi.sim.world import Sensed, first_contact_with, nearest_gap, sense, shifted, zones
 
 
@@ -105,6 +105,7 @@ class Simulation:
         grid_map = load_map(scenario.map_path()) if grid_map is None and problem is None else grid_map
         self.problem = problem if problem is not None else Problem.build(grid_map, robot.radius, scenario.start,
                                                                          scenario.goal)
+        check_on_map(self.scenario, self.problem.shape)
         self.replanner_kind, self.observer, self.lower_bound = replanner, observer, lower_bound
         self.replanner = make_replanner(replanner, self.problem, self.config, self.seed)
         self.ticks = math.floor(self.scenario.time_limit / self.scenario.dt + 1e-9)

@@ -2,7 +2,7 @@
 
 Exit status: 0 the study holds its trials and the results are written; 1 a worker failed;
 2 bad arguments (one line on stderr); 130 interrupted (the trials that finished are kept, and the
-results of those are written; the same command resumes).
+results of those are written; the same command resumes); 141 stdout closed early (| head).
 """
 
 import argparse
@@ -11,7 +11,9 @@ import os
 import sys
 from pathlib import Path
 
-EXIT_OK, EXIT_WORKER_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+from mnhs_taichi.output.files import OutputError, check_target
+
+EXIT_OK, EXIT_WORKER_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_CLOSED_PIPE = 0, 1, 2, 130, 141
 DEFAULT_TRIALS, DEFAULT_SEEDS = 24, 5
 
 
@@ -40,7 +42,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--name", help="study name (default: 'default', or 'grid' with --grid)")
     p.add_argument("--out", type=Path, help="results folder (default: studies/NAME/)")
     p.add_argument("--grid", action="store_true", help="the plain alpha x beta grid, the rest at the paper's values")
-    p.add_argument("--seed", type=int, default=0, help="the sampler's seed (default 0)")
+    p.add_argument("--seed", type=int, help="the sampler's seed: with --jobs 1 the same seed gives the same trials "
+                   "(default: every worker draws its own, so commands on other machines never sample alike)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -64,10 +67,20 @@ def _bar(total: int, what: str, quiet: bool):
                 file=sys.stderr, dynamic_ncols=True, disable=quiet or not sys.stderr.isatty())
 
 
+def answer_ctrl_c() -> None:
+    """Ctrl-C raises KeyboardInterrupt here, even when this process was started with SIGINT ignored
+    (a background job of a shell without job control, some CI runners): Python installs its own
+    handler only where the parent left SIGINT alone."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def worker_main(settings, worker: int, claim) -> None:
     """A worker process: its trials, and on failure one line on stderr and exit status 1."""
     from mnhs_taichi.study import runner
 
+    answer_ctrl_c()
     try:
         runner.work(settings, worker, claim)
     except KeyboardInterrupt:
@@ -78,6 +91,7 @@ def worker_main(settings, worker: int, claim) -> None:
 
 
 def main(argv=None) -> int:
+    answer_ctrl_c()
     try:
         args = build_parser().parse_args(argv)
         _check(args)
@@ -88,6 +102,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("study: interrupted; run the same command again to resume", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:   # the reader of stdout went away (| head): end quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_CLOSED_PIPE
 
 
 def _study(args) -> int:
@@ -102,6 +119,11 @@ def _study(args) -> int:
         raise BadInput(str(error)) from None
     name = args.name or ("grid" if args.grid else "default")
     out = args.out or Path("studies") / name
+    try:   # the results folder must take files before any trial runs
+        out.mkdir(parents=True, exist_ok=True)
+        check_target("--out", out / "summary.md", (".md",), "a results folder")
+    except (OSError, OutputError) as error:
+        raise BadInput(f"--out {out}: cannot be written ({getattr(error, 'strerror', None) or error})") from None
     cells = len(space.GRID["alpha"]) * len(space.GRID["beta"])
     trials = args.trials or (cells if args.grid else DEFAULT_TRIALS)
     if args.grid and trials > cells:
@@ -115,6 +137,10 @@ def _study(args) -> int:
     except Exception as error:  # noqa: BLE001  (a URL Optuna cannot open: its driver, host or database)
         raise BadInput(f"--storage {storage}: {type(error).__name__}: {str(error).splitlines()[0]}") from None
     made = study.user_attrs.get("setup")
+    if made is None and (out / "summary.md").exists():
+        # A new storage beside results already there (shipped ones, or another study's): keep them.
+        raise BadInput(f"--out {out} holds the results of another study; pick another --name or --out "
+                       "(or --storage of that study to resume it)")
     if made is None:
         study.set_user_attr("setup", settings.setup())
     elif made != settings.setup():

@@ -37,28 +37,67 @@ class Settings:
     seeds: int
     trials: int
     grid: bool
-    sampler_seed: int = 0
+    sampler_seed: int | None = None   # None: every worker draws its own (several commands on one storage)
 
     def setup(self) -> dict:
         """What a study is made of; resuming it with other settings would mix two studies."""
         return {"problems": [p.name for p in self.problems], "seeds": self.seeds, "grid": self.grid}
 
 
+CREATE_TRIES = 8   # commands started together on a fresh database race on Optuna's table creation
+
+
+def rdb_url(storage: str) -> str:
+    """The URL SQLAlchemy is given: ``postgresql://`` and ``postgresql+psycopg2://`` both on psycopg 3,
+    the driver the ``postgres`` extra installs."""
+    for prefix in ("postgresql+psycopg2://", "postgres://"):
+        if storage.startswith(prefix):
+            return "postgresql+psycopg://" + storage[len(prefix):]
+    if storage.startswith("postgresql://"):
+        return "postgresql+psycopg://" + storage[len("postgresql://"):]
+    return storage
+
+
 def open_storage(storage: str):
-    """An RDB URL (``sqlite:///...``, ``postgresql://...``, ``mysql://...``) or a journal file path."""
+    """An RDB URL (``sqlite:///...``, ``postgresql://...``, ``mysql://...``) or a journal file path.
+
+    Optuna creates its tables when a storage first opens a database; two commands doing that at the
+    same moment collide in PostgreSQL's catalogue (a duplicate key in ``pg_type``), so the creation
+    is tried again, after a short random wait, until one of them has made the tables."""
     if "://" in storage:
-        return optuna.storages.RDBStorage(storage, engine_kwargs={"connect_args": {"timeout": 60}}
-                                          if storage.startswith("sqlite") else None)
+        import random
+
+        import sqlalchemy.exc
+
+        url = rdb_url(storage)
+        if url.startswith("postgresql+psycopg://"):
+            try:
+                import psycopg  # noqa: F401
+            except ImportError:
+                raise ImportError("PostgreSQL needs its driver: pip install -e '.[study,postgres]'") from None
+        kwargs = {"connect_args": {"timeout": 60}} if url.startswith("sqlite") else None
+        for attempt in range(CREATE_TRIES):
+            try:
+                return optuna.storages.RDBStorage(url, engine_kwargs=kwargs)
+            except (sqlalchemy.exc.IntegrityError, sqlalchemy.exc.ProgrammingError):
+                if attempt == CREATE_TRIES - 1:
+                    raise
+                time.sleep(random.uniform(0.05, 0.5))
     Path(storage).parent.mkdir(parents=True, exist_ok=True)
     return optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(storage))
 
 
 def sampler(settings: Settings, worker: int):
-    """The grid sampler over :data:`space.GRID`, or multi-objective TPE (a seed per worker)."""
+    """The grid sampler over :data:`space.GRID`, or multi-objective TPE. Worker k of a command run
+    with a sampler seed S samples with seed S + k (one worker with one seed: the same trials every
+    time); without one, every worker draws a seed of its own from the OS, so commands started on
+    other machines against one storage never sample alike."""
+    import secrets
+
+    seed = secrets.randbits(31) if settings.sampler_seed is None else settings.sampler_seed + worker
     if settings.grid:
-        return optuna.samplers.GridSampler(space.GRID, seed=settings.sampler_seed)
-    return optuna.samplers.TPESampler(seed=settings.sampler_seed + worker, multivariate=True,
-                                      constant_liar=True, n_startup_trials=8)
+        return optuna.samplers.GridSampler(space.GRID, seed=seed)
+    return optuna.samplers.TPESampler(seed=seed, multivariate=True, constant_liar=True, n_startup_trials=8)
 
 
 def load(settings: Settings, worker: int = 0) -> optuna.Study:
@@ -156,10 +195,22 @@ def work(settings: Settings, worker: int, claim, on_trial=None) -> None:
     runtime.init("cpu", threads=1)
     study = load(settings, worker)
     maps = Maps()
-    while count(study, (TrialState.COMPLETE, TrialState.RUNNING)) < settings.trials and claim():
-        study.optimize(lambda trial: objective(trial, settings, maps), n_trials=1)
-        if on_trial is not None:
-            on_trial()
+    mine: list[int] = []
+
+    def one(trial):
+        mine.append(trial.number)
+        return objective(trial, settings, maps)
+
+    try:
+        while count(study, (TrialState.COMPLETE, TrialState.RUNNING)) < settings.trials and claim():
+            study.optimize(one, n_trials=1)
+            if on_trial is not None:
+                on_trial()
+    except KeyboardInterrupt:
+        # Optuna fails the trial it was running, unless the interrupt came while it was recording it.
+        if mine and study.get_trials(deepcopy=False)[mine[-1]].state == TrialState.RUNNING:
+            study.tell(mine[-1], state=TrialState.FAIL)
+        raise
 
 
 class Claims:
