@@ -57,8 +57,8 @@ def build_parser():
     p = Parser(prog="app.py", description="EA + Multi-Neuron Heuristic Search path planner (Kala et al.) "
                "with Taichi line of sight and a Rerun recording.", epilog=__doc__.split("\n", 2)[2].strip(),
                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--map", metavar="FILE", help="map image (PNG/JPG/BMP/PGM/TIFF), Moving AI .map or ROS .yaml; "
-                   "a bare name is also looked up in maps/")
+    p.add_argument("--map", metavar="FILE", help="map image (PNG/JPG/BMP/PGM/TIFF), Moving AI .map, ROS .yaml or a "
+                   "numpy .npy grid (bool or 0/255); a bare name is also looked up in maps/")
     sim = p.add_argument_group("moving obstacles (instead of --map)")
     sim.add_argument("--scenario", type=Path, metavar="FILE.toml", help="run a dynamic scenario (TOML, SPEC \"Dynamic scenarios\"): "
                      "the robot drives it, re-planning as the obstacles move; --seed other than the "
@@ -94,7 +94,10 @@ def build_parser():
     p.add_argument("--path-out", type=Path, metavar="FILE", help="write the reported path to FILE.json, FILE.csv or FILE.yaml "
                    "(a nav_msgs/Path)")
     p.add_argument("--arch", choices=ARCHES, default="cpu", help="Taichi backend (default: cpu; gpu falls back to the CPU)")
-    p.add_argument("--out", type=Path, metavar="FILE.rrd", help="recording file (default: recordings/<map name>.rrd)")
+    p.add_argument("--png", type=Path, metavar="FILE.png", help="also draw the map and the path (with --scenario: "
+                   "the trajectory and the obstacles' routes) to a picture, no Rerun needed")
+    p.add_argument("--out", type=Path, metavar="FILE.rrd", help="recording file (default: recordings/<map name>.rrd "
+                   "in the current folder; <map name>-exact.rrd and -mnhs.rrd for those planners)")
     p.add_argument("--open", action="store_true", help="open the recording in the Rerun viewer")
     p.add_argument("--speed", type=float, default=200.0, metavar="PX/S", help="robot speed for the replay, px/s (default: 200)")
     p.add_argument("--invert", action="store_true", help="dark pixels are free, light are obstacles")
@@ -155,7 +158,6 @@ def prepare(args):
     map, the endpoints (by the planner itself), the output file."""
     import dataclasses
     import math
-    from pathlib import Path
 
     from mnhs_taichi import PlannerConfig, load_map
     from mnhs_taichi.maps import locate
@@ -163,7 +165,6 @@ def prepare(args):
     from mnhs_taichi.output.files import check_target
     from mnhs_taichi.planners import make_planner
 
-    project = Path(__file__).resolve().parent
     grid_map = load_map(locate(args.map), invert=args.invert, unknown=args.unknown)
     in_metres(args, grid_map)
     config = PlannerConfig(**{f.name: getattr(args, f.name) for f in dataclasses.fields(PlannerConfig)})
@@ -179,9 +180,23 @@ def prepare(args):
         raise BadInput(f"--speed must be a number of px/s in [{low:g}, {high:g}], got {args.speed:g}")
     if args.path_out is not None:
         pathfile.check_target(args.path_out, grid_map.has_scale)
-    out = check_target("--out", args.out or project / "recordings" / f"{grid_map.name}.rrd", (".rrd",), "a recording")
+    if args.png is not None:
+        check_target("--png", args.png, (".png",), "a picture")
     planner = make_planner(grid_map, args.start, args.goal, config, seed=args.seed)
+    out = check_target("--out", args.out or default_recording(grid_map.name, "" if config.planner == "ea" else config.planner),
+                       (".rrd",), "a recording")
     return grid_map, config, planner, out
+
+
+def default_recording(name: str, variant: str):
+    """``recordings/<name>.rrd`` in the current folder (made if missing: called once the rest of the
+    input has passed), ``<name>-<variant>.rrd`` for another planner or re-planner than the default,
+    so their runs never overwrite each other's."""
+    from pathlib import Path
+
+    folder = Path("recordings")
+    folder.mkdir(exist_ok=True)
+    return folder / (f"{name}-{variant}.rrd" if variant else f"{name}.rrd")
 
 
 def in_metres(args, grid_map) -> None:
@@ -301,6 +316,10 @@ def run(argv, interrupted: list) -> int:
         from mnhs_taichi.output import pathfile
 
         pathfile.write(args.path_out, result, grid_map)
+    if args.png is not None:
+        from mnhs_taichi.output.picture import plan_picture, write_png
+
+        write_png(args.png, plan_picture(planner.problem, result.path))
     if not args.quiet:
         from mnhs_taichi.output.summary import summary
 
@@ -315,7 +334,6 @@ def run(argv, interrupted: list) -> int:
 def prepare_scenario(args, argv: list[str]):
     """A --scenario run's input, checked before Taichi starts: the file, its map, its start and goal
     for the robot's radius, the output files. ``(scenario, grid_map, out, recorder)``."""
-    from pathlib import Path
 
     from mnhs_taichi import Problem, load_map
     from mnhs_taichi.config import options
@@ -337,7 +355,6 @@ def prepare_scenario(args, argv: list[str]):
         raise BadInput(f"{given[0]}: not used with --scenario (the scenario sets the robot, the simulator the planner)")
     if args.seed is not None and args.seed < 0:
         raise BadInput(f"--seed must be an integer >= 0, got {args.seed}")
-    project = Path(__file__).resolve().parent
     scenario = load_scenario(args.scenario)
     problem = Problem.build(load_map(scenario.map_path(MAPS)), scenario.robot.radius, scenario.start, scenario.goal)
     check_on_map(shifted(scenario, scenario.seed if args.seed is None else args.seed), problem.shape)
@@ -346,7 +363,10 @@ def prepare_scenario(args, argv: list[str]):
                        f"{scenario.robot.radius:g})")
     if args.metrics is not None:
         check_target("--metrics", args.metrics, (".json",), "a metrics file")
-    out = check_target("--out", args.out or project / "recordings" / f"{scenario.name}.rrd", (".rrd",), "a recording")
+    if args.png is not None:
+        check_target("--png", args.png, (".png",), "a picture")
+    out = check_target("--out", args.out or default_recording(scenario.name, "" if args.replan == "warm" else args.replan),
+                       (".rrd",), "a recording")
     return scenario, problem, out, SimRecorder(out, context={"replan": args.replan})
 
 
@@ -359,9 +379,16 @@ def run_scenario(args, scenario, problem, out, recorder, interrupted: list) -> i
         if interrupted:
             raise KeyboardInterrupt
         recorder.context["arch"] = mnhs_taichi.init(args.arch)
-        simulation = Simulation(scenario, replanner=args.replan, seed=args.seed, observer=recorder, problem=problem,
-                                lower_bound=static_optimum(problem))
-        result = simulation.run(should_stop=lambda: bool(interrupted))
+        from mnhs_taichi.events import Observers
+        from mnhs_taichi.output.progress import SimProgress
+
+        progress = SimProgress(enabled=not args.quiet and sys.stderr.isatty())
+        simulation = Simulation(scenario, replanner=args.replan, seed=args.seed, observer=Observers(recorder, progress),
+                                problem=problem, lower_bound=static_optimum(problem))
+        try:
+            result = simulation.run(should_stop=lambda: bool(interrupted))
+        finally:
+            progress.close()
         recorder.close()
     except BaseException:   # a second Ctrl-C included: the half-written recording goes
         recorder.abort()
@@ -370,6 +397,10 @@ def run_scenario(args, scenario, problem, out, recorder, interrupted: list) -> i
         from mnhs_taichi.output.files import write_atomic
 
         write_atomic(args.metrics, result.to_json())
+    if args.png is not None:
+        from mnhs_taichi.output.picture import sim_picture, write_png
+
+        write_png(args.png, sim_picture(problem, result.scenario, result.trajectory))
     if not args.quiet:
         from mnhs_taichi.output.summary import sim_summary
 

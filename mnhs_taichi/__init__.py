@@ -9,15 +9,15 @@ from mnhs_taichi.config import ConfigError, PlannerConfig
 from mnhs_taichi.errors import EndpointError, MapError
 from mnhs_taichi.events import GenerationRecord, Observers, PlanResult, PlanStatus, RunStart, Snapshot
 from mnhs_taichi.maps.grid import inflate
-from mnhs_taichi.maps import GridMap, load_map
+from mnhs_taichi.maps import GridMap, example, load_map
 from mnhs_taichi.runtime import BackendError, init
 from mnhs_taichi.problem import Problem
 from mnhs_taichi.sight import ReferenceSight
 
 __all__ = [
     "BackendError", "ConfigError", "EndpointError", "GenerationRecord", "GridMap", "MapError", "Observers",
-    "PlanResult", "PlanStatus", "Planner", "PlannerConfig", "Problem", "ReferenceSight", "RunStart", "Snapshot", "inflate",
-    "init", "load_map", "make_planner", "plan",
+    "PlanResult", "PlanStatus", "Planner", "PlannerConfig", "Problem", "ReferenceSight", "RunStart", "Snapshot", "example",
+    "inflate", "init", "load_map", "make_planner", "plan",
 ]
 
 

@@ -43,13 +43,16 @@ class GenerationRecord:
 @dataclass(frozen=True)
 class RunStart:
     """What the observers get before the first generation: the :class:`~mnhs_taichi.problem.Problem`,
-    the config, the run's integer ``seed`` (None when a Generator was handed in) and the effective
-    ``beta`` (0 for the planners that answer in one search)."""
+    the config, the run's integer ``seed`` (None when a Generator was handed in), and what will run:
+    the effective ``beta``, the ``generations`` and the ``individuals`` of each graph's population
+    (per leg for the leg-wise EA); all 0 for the planners that answer in one search."""
 
     problem: "Problem"
     config: PlannerConfig
     seed: int | None
     beta: int
+    generations: int = 0
+    individuals: int = 0
 
 
 @dataclass(frozen=True)
@@ -115,6 +118,14 @@ class PlanResult:
         from mnhs_taichi.maps.frames import px_to_world
 
         return px_to_world(self.path, resolution, origin, height)
+
+    def to_png(self, path, m):
+        """A picture of this result (``output/picture.py``) on map ``m``, the GridMap or bool array it
+        was planned on, written to ``path`` (.png); returns the path."""
+        from mnhs_taichi.output.picture import plan_picture, write_png
+        from mnhs_taichi.problem import Problem
+
+        return write_png(path, plan_picture(Problem.build(m, self.config.radius, self.start, self.goal), self.path))
 
 
 class Observer(Protocol):

@@ -62,3 +62,22 @@ def test_a_folder_that_cannot_be_written_is_one_clear_error():
     # sysfs refuses new files to everyone, root included (a chmod'ed folder does not stop root).
     with pytest.raises(RecordingError, match=r"^/sys/run.rrd: cannot write in /sys: Permission denied$"):
         RerunRecorder("/sys/run.rrd")
+
+
+def test_the_config_records_what_ran_beside_what_was_asked_and_progress_counts_it(tmp_path):
+    from mnhs_taichi.output.progress import Progress
+
+    free = paper_map("maze")
+    out = tmp_path / "maze.rrd"
+    progress = Progress(total=100, enabled=False)
+    from mnhs_taichi import Observers
+
+    recorder = RerunRecorder(out)
+    result = plan(free, config=PlannerConfig(), seed=0, observer=Observers(recorder, progress))
+    recorder.close()
+    config = json.loads(component(out, "/config", "TextDocument:text")[0][0].split("```json\n")[1].split("\n```")[0])
+    # The maze's route is evolved leg by leg: 24 individuals a leg for a fifth of the 100 generations.
+    assert config["population"] == 125 and config["generations"] == 100
+    assert config["effective"] == {"beta": result.beta, "generations": len(result.history), "population": 24,
+                                   "leg_wise": True}
+    assert len(result.history) == 20 and progress.total == 20

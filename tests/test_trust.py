@@ -69,20 +69,52 @@ def test_ctrl_c_at_start_up_exits_130_in_one_line():
     assert "Traceback" not in stderr and stderr.count("\n") <= 1
 
 
+def start_on_a_terminal(*args):
+    """``app.py ARGS`` with stderr on a pseudo-terminal, so its progress shows there: ``(process,
+    wait_for)``, where ``wait_for(text)`` reads the terminal until ``text`` appears (a stage marker,
+    not a clock)."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    main, side = pty.openpty()
+    fcntl.ioctl(side, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 120, 0, 0))   # a new pty is 0 columns wide
+    run = subprocess.Popen([sys.executable, str(APP), *map(str, args)], cwd=PROJECT, stdout=subprocess.PIPE,
+                           stderr=side, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    os.close(side)
+    seen = []
+
+    def wait_for(text: str, timeout: float = 120.0) -> str:
+        import select
+
+        deadline = time.time() + timeout
+        while time.time() < deadline and text not in "".join(seen):
+            ready, _, _ = select.select([main], [], [], 0.1)
+            if ready:
+                try:
+                    seen.append(os.read(main, 4096).decode(errors="replace"))
+                except OSError:
+                    break
+        assert text in "".join(seen), "".join(seen)[-500:]
+        return "".join(seen)
+
+    return run, wait_for
+
+
 @pytest.mark.slow
-def test_ctrl_c_during_the_seed_search_stops_it_there(maps, tmp_path):
+def test_ctrl_c_during_the_generations_stops_there(maps, tmp_path):
     out = tmp_path / "snake.rrd"
-    run = start_app("--map", maps / "snake.png", "--out", out)
-    wait_for_temp(tmp_path, "snake.rrd")
-    time.sleep(2.0)   # Taichi is up; the seed search on 720k cells runs for several seconds more
+    run, wait_for = start_on_a_terminal("--map", maps / "snake.png", "--out", out)
+    wait_for("planning:")   # the generations' bar: the seed search is over, the EA runs
     run.send_signal(signal.SIGINT)
-    stdout, stderr = run.communicate(timeout=120)
-    assert run.returncode == 130, stderr
-    assert "result     interrupted" in stdout and "Traceback" not in stderr
-    # Stopped inside the seed stage: not one generation ran, and the recording holds the problem.
-    assert "0 generations" in stdout
+    stdout, _ = run.communicate(timeout=120)
+    assert run.returncode == 130
+    assert "result     interrupted" in stdout
+    generations = int(stdout.split("search     ")[1].split(" generation")[0])
+    assert 1 <= generations < 20   # stopped inside the run (the leg-wise EA runs 20)
     rec = read_recording(out)
-    assert rec["/map"]["static"] and "/map/population" not in rec
+    assert rec["/map"]["static"] and "/map/population" in rec
 
 
 @pytest.mark.slow

@@ -283,7 +283,9 @@ class Planner:
         self._one_graph = OneGraph(config, frame, self.beta, seed, self.rng)
         if not leg_wise:
             self.strategy = self._one_graph
-        notify(self.observer, "on_start", RunStart(self.problem, config, self.seed, self.beta))
+        individuals = self.strategy.individuals_per_leg or config.population
+        notify(self.observer, "on_start", RunStart(self.problem, config, self.seed, self.beta, self.generations,
+                                                   individuals))
 
     def _start_legs(self, turns: int, generations: int) -> None:
         """Evolve the seed path's route leg by leg (``legs.py``) for ``generations``."""

@@ -5,4 +5,4 @@ endpoints, connectivity, clearance) and the pixel/metre frames (``frames``).
 Imports numpy, OpenCV and PyYAML only: nothing here knows Taichi, Rerun or the planners.
 """
 
-from mnhs_taichi.maps.loading import FREE_LEVEL, MAPS, UNKNOWN_POLICIES, GridMap, load_map, locate  # noqa: F401
+from mnhs_taichi.maps.loading import FREE_LEVEL, MAPS, UNKNOWN_POLICIES, GridMap, example, load_map, locate  # noqa: F401

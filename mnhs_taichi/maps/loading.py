@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mnhs_taichi.errors import MapError
+from mnhs_taichi.errors import MapError, cut
 from mnhs_taichi.maps.movingai import parse_map
 from mnhs_taichi.stdio import silenced_stderr
 
@@ -105,8 +105,8 @@ def locate(path: str | Path) -> Path:
 
 
 def load_map(path: str | Path, *, threshold: int = 128, invert: bool = False, unknown: str = "blocked") -> GridMap:
-    """Read a map: an image (PNG, JPG, BMP, PGM/PPM, TIFF), a Moving AI ``.map`` or a ROS map_server
-    ``.yaml`` (``rosmap.py``).
+    """Read a map: an image (PNG, JPG, BMP, PGM/PPM, TIFF), a Moving AI ``.map``, a ROS map_server
+    ``.yaml`` (``rosmap.py``) or a numpy ``.npy`` grid (bool, True = free, or 0/255).
 
     Images: colour is converted to grayscale, transparent pixels count as white, 16-bit images are
     scaled to 8 bits. A pixel darker than ``threshold`` is an obstacle, one at ``FREE_LEVEL`` (206) or
@@ -132,6 +132,9 @@ def load_map(path: str | Path, *, threshold: int = 128, invert: bool = False, un
     if suffix == ".map":
         free = parse_map(path)
         free, seen = (~free, None) if invert else (free, None)
+    elif suffix == ".npy":
+        free, seen = _npy(path), None
+        free = ~free if invert else free
     elif suffix in (".yaml", ".yml"):
         from mnhs_taichi.maps import rosmap
 
@@ -155,6 +158,32 @@ def load_map(path: str | Path, *, threshold: int = 128, invert: bool = False, un
                                                            "--unknown free lets the planner cross them)"
                                                            if seen is not None else ""))
     return GridMap(free=traversable, name=path.stem, unknown=seen, **scale)
+
+
+def _npy(path: Path) -> np.ndarray:
+    """A 2-D occupancy grid saved by numpy: bool (True = free) or 0/255 (255 = free), no pickles."""
+    try:
+        array = np.load(path, allow_pickle=False, mmap_mode="r")
+    except (ValueError, OSError, EOFError) as error:
+        raise MapError(path, f"not a readable .npy array ({cut(str(error).splitlines()[0])})") from None
+    if array.ndim != 2:
+        raise MapError(path, f"a .npy map must be a 2-D array, got shape {array.shape}")
+    _check_size(path, array.shape[1], array.shape[0])
+    if array.dtype == np.bool_:
+        return np.array(array)
+    if np.issubdtype(array.dtype, np.integer) and np.isin(np.unique(array), (0, 255)).all():
+        return np.array(array) == 255
+    raise MapError(path, f"a .npy map must be bool (True = free) or 0/255 (255 = free), got {array.dtype}")
+
+
+def example(name: str) -> Path:
+    """The path of a shipped example map by name (``example("maze")`` -> ``maps/maze.png``), from any
+    folder: ``load_map(example("maze"))``."""
+    for candidate in (MAPS / name, *(MAPS / f"{name}{suffix}" for suffix in (".yaml", ".png", ".map"))):
+        if candidate.is_file():   # a ROS map's YAML before its image
+            return candidate
+    shipped = sorted({p.stem for p in MAPS.glob("*") if p.suffix.lower() in (".png", ".yaml", ".map")})
+    raise MapError(name, f"no such example map (shipped: {', '.join(shipped)})")
 
 
 def _decode(path: Path) -> np.ndarray:

@@ -11,6 +11,9 @@ STAGE_NAMES = {"seed": "seed path (coarse-grid MNHS)", "search": "grid MNHS sear
 
 
 class Progress:
+    """The planner's stages; the generations' bar counts the generations that will run (the
+    leg-wise EA runs a fifth of the configured ones), as the run announces them."""
+
     def __init__(self, total: int, enabled: bool | None = None):
         self.total = total
         self.enabled = sys.stderr.isatty() if enabled is None else enabled
@@ -21,6 +24,10 @@ class Progress:
         from tqdm import tqdm
 
         return tqdm(file=sys.stderr, dynamic_ncols=True, leave=False, **kwargs)
+
+    def on_start(self, start) -> None:
+        if start.generations:
+            self.total = start.generations
 
     def on_stage(self, stage: str, running: bool) -> None:
         if not self.enabled:
@@ -46,3 +53,28 @@ class Progress:
             if bar is not None:
                 bar.close()
         self.stage = self.bar = None
+
+
+class SimProgress:
+    """A scenario run: a bar over simulated time, up to the scenario's time limit (s)."""
+
+    def __init__(self, enabled: bool | None = None):
+        self.enabled = sys.stderr.isatty() if enabled is None else enabled
+        self.bar = None
+
+    def on_sim_start(self, start) -> None:
+        if self.enabled:
+            from tqdm import tqdm
+
+            self.bar = tqdm(file=sys.stderr, dynamic_ncols=True, leave=False, total=start.scenario.time_limit,
+                            unit="s", desc=f"{start.scenario.name}: simulated",
+                            bar_format="{desc} {n:.1f} of {total:g} s |{bar}| {elapsed}")
+
+    def on_tick(self, tick) -> None:
+        if self.bar is not None:
+            self.bar.update(tick.t - self.bar.n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None

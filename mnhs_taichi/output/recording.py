@@ -26,20 +26,8 @@ import numpy as np
 
 from mnhs_taichi.geometry.polyline import arc_lengths, points_at
 from mnhs_taichi.output.files import temporary_beside
+from mnhs_taichi.output.style import COLOURS, map_image
 
-OBSTACLE, INFLATED, UNKNOWN, FREE = 35, 120, 180, 238
-COLOURS = {
-    "population": (90, 140, 255, 110),
-    "waypoints": (255, 190, 0, 255),
-    "edges": (60, 190, 110, 150),
-    "path": (235, 40, 60, 255),
-    "final": (255, 60, 30, 255),
-    "start": (40, 200, 70, 255),
-    "goal": (220, 40, 220, 255),
-    "robot": (255, 140, 0, 255),
-    "obstacle": (70, 110, 200, 200),
-    "trail": (255, 170, 60, 200),
-}
 NEURON_COLOURS = [(235, 60, 60), (60, 120, 235), (40, 180, 90), (230, 160, 20), (160, 70, 210), (20, 180, 190)]
 SIM_FPS = 30.0
 MAX_SIM_FRAMES = 3000
@@ -47,17 +35,6 @@ MAX_SIM_FRAMES = 3000
 
 class RecordingError(OSError):
     """The recording cannot be written where it was asked for; the message is one line."""
-
-
-def map_image(base_free: np.ndarray, free: np.ndarray, unknown: np.ndarray | None = None) -> np.ndarray:
-    """(H, W) uint8: obstacles dark, the robot-radius margin mid grey, unknown space a lighter grey
-    (whether or not the planner may cross it), free space light."""
-    image = np.full(base_free.shape, FREE, dtype=np.uint8)
-    image[~free] = INFLATED
-    image[~base_free] = OBSTACLE
-    if unknown is not None:
-        image[unknown] = UNKNOWN
-    return image
 
 
 def blueprint(planner: str = "ea"):
@@ -127,6 +104,10 @@ class RerunRecorder:
         config = {"map": grid_map.name, "seed": start.seed, "start": list(problem.start),
                   "goal": list(problem.goal), "effective_beta": start.beta, **asdict(start.config),
                   "speed": self.speed, **self.context}
+        if start.generations:   # what ran, beside what was asked for
+            config["effective"] = {"beta": start.beta, "generations": start.generations,
+                                   "population": start.individuals,
+                                   "leg_wise": start.individuals != start.config.population}
         if grid_map.resolution is not None:
             config.update(resolution=grid_map.resolution, origin=list(grid_map.origin))
         text = "```json\n" + json.dumps(config, indent=2) + "\n```"

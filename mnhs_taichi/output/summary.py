@@ -3,6 +3,14 @@
 import math
 
 
+def _metres(grid_map, result) -> str:
+    """The endpoints (their cells' centres) in the map frame's metres, on a map with a scale."""
+    if not grid_map.has_scale:
+        return ""
+    (sx, sy), (gx, gy) = grid_map.to_world([[c + 0.5 for c in result.start], [c + 0.5 for c in result.goal]])
+    return f" = ({sx:.3f}, {sy:.3f}) -> ({gx:.3f}, {gy:.3f}) m"
+
+
 def summary(grid_map, result, arch: str, out, path_out=None) -> str:
     """The one-screen summary of a run: map, route, result, search, notes, times, files."""
     config = result.config
@@ -20,8 +28,9 @@ def summary(grid_map, result, arch: str, out, path_out=None) -> str:
     lines = [
         f"map        {grid_map.name} ({grid_map.width}x{grid_map.height})  planner {config.planner}  "
         f"arch {arch}  seed {result.seed}",
-        f"route      start {result.start} -> goal {result.goal}" + (f", robot radius {config.radius:g} px"
-                                                                    if config.radius else ""),
+        f"route      start {result.start} -> goal {result.goal}" + _metres(grid_map, result)
+        + (f", robot radius {config.radius:g} px" if config.radius else "")
+        + (f" = {config.radius * grid_map.resolution:g} m" if config.radius and grid_map.has_scale else ""),
         f"result     {state}: {length}",
     ]
     if config.planner == "ea":
