@@ -15,12 +15,22 @@ from mnhs_taichi.search.core import Found, SearchInterrupted, _finished
 SLICE = 1 << 16
 
 
-def running_on_cpu() -> bool:
+def available(warn: bool = False) -> bool:
     """Is Taichi running (or will it start) on the CPU backend, where a serial kernel is native
-    code? On a GPU a serial kernel is one thread: the host's loop is used there instead."""
-    from mnhs_taichi.runtime import ensure_started
+    code? On a GPU a serial kernel is one thread, and Vulkan devices may lack the float64 its heap
+    needs (lavapipe's does: the search finds nothing there), so the host's loop is used instead;
+    ``warn``: say so once, as a :class:`~mnhs_taichi.runtime.BackendWarning`."""
+    import warnings
 
-    return ensure_started() == "x64" or ensure_started() == "arm64"
+    from mnhs_taichi.runtime import BackendWarning, ensure_started
+
+    running = ensure_started()
+    if running in ("x64", "arm64"):
+        return True
+    if warn:
+        warnings.warn(f"the compiled grid search runs on the CPU backend only; on {running} the Python loop "
+                      "(the same search) runs instead", BackendWarning, stacklevel=3)
+    return False
 
 
 def grid_astar(cells: np.ndarray, source: int, target: int, moves: list, stride: int, goal: tuple[int, int],

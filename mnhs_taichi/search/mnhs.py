@@ -132,8 +132,9 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
     ``kernels/gridsearch.py`` (``compiled.py``), ``"python"`` the specialised loop of ``core.py``,
     ``"general"`` the general multi-neuron core: all three expand the same nodes in the same order.
     ``"auto"`` picks the kernel when Taichi runs (or will start) on the CPU, where a serial kernel
-    is native code, and the Python loop on a GPU backend, where it would be one GPU thread. More
-    neurons always run the general core.
+    is native code, and the Python loop on a GPU backend, where it would be one GPU thread (and
+    Vulkan devices may lack its float64); ``"compiled"`` on a GPU backend says so in one warning
+    and runs the Python loop. More neurons always run the general core.
     """
     _check(alpha, stop)
     if core not in CORES:
@@ -182,7 +183,7 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
 
     source = (start[1] + pad) * stride + start[0] + pad
     target = goal_y * stride + goal_x
-    kernel = specialised and (core == "compiled" or (core == "auto" and compiled.running_on_cpu()))
+    kernel = specialised and core in ("compiled", "auto") and compiled.available(warn=core == "compiled")
     cells = None if kernel else bytes(padded)
     if kernel:
         moves = ([(o, 0, 0, 1.0) for o in straight] + [(o, x, y, SQRT2) for o, x, y in diagonal]
