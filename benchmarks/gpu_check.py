@@ -68,8 +68,11 @@ def worker(arch: str) -> dict:
 
 
 def parity(arch: str) -> list[str]:
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    from parity import compare
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("parity", ROOT / "benchmarks" / "parity.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
 
     with tempfile.TemporaryDirectory() as folder:
         files = {}
@@ -79,7 +82,7 @@ def parity(arch: str) -> list[str]:
                                    str(files[name])], capture_output=True, text=True)
             if done.returncode != 0:
                 return [f"the {name} parity run failed: {done.stderr.strip().splitlines()[-1:]}"]
-        return compare(dict(np.load(files["cpu"])), dict(np.load(files[arch])))
+        return module.compare(dict(np.load(files["cpu"])), dict(np.load(files[arch])))
 
 
 def main(argv=None) -> int:

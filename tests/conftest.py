@@ -23,6 +23,15 @@ def movingai() -> Path:
     return MOVINGAI
 
 
+def exact_optimum(map_name: str, scen_index: int) -> dict:
+    """The row of ``exact_optima.json`` (the independent exact any-angle optima under SPEC's corner
+    rule) for a Moving AI problem: start, goal, octile and exact lengths."""
+    import json
+
+    rows = json.loads((MOVINGAI / "exact_optima.json").read_text())
+    return next(r for r in rows if r["map"] == map_name and r["scen_index"] == scen_index)
+
+
 def random_grid(rng: np.random.Generator, shape, density: float) -> np.ndarray:
     return rng.random(shape) >= density
 

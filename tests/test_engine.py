@@ -155,11 +155,18 @@ def test_a_best_path_that_fails_the_float64_check_gives_way_to_the_next_feasible
 
 
 def test_snapshots_carry_the_generations_real_timings():
+    import time
+
     planner = Planner(small_map(), config=SMALL)
+    t0 = time.perf_counter()
     records = [planner.step().record for _ in range(SMALL.generations)]
-    assert all(r.t_kernel > 0 and r.t_mnhs > 0 for r in records)
-    assert all(r.t_ea > 0 for r in records[:-1]) and records[-1].t_ea < records[0].t_ea + 1.0
-    assert planner.result().timings["ea"] == pytest.approx(sum(r.t_ea for r in records))
+    elapsed = time.perf_counter() - t0
+    timings = planner.result().timings
+    # Each stage's total is the sum of its generations' times, and together they fit in the wall time.
+    for stage, field in (("kernel", "t_kernel"), ("mnhs", "t_mnhs"), ("ea", "t_ea")):
+        assert timings[stage] == pytest.approx(sum(getattr(r, field) for r in records), rel=1e-12)
+    assert 0 < sum(r.t_kernel + r.t_mnhs + r.t_ea for r in records) <= elapsed
+    assert records[-1].t_ea < records[0].t_ea + 1.0   # the last generation breeds no next one
 
 
 def test_an_unconnected_goal_is_answered_from_connectivity_before_any_generation():

@@ -7,7 +7,7 @@ from itertools import pairwise
 
 import numpy as np
 import pytest
-from conftest import MOVINGAI
+from conftest import MOVINGAI, exact_optimum
 
 from mnhs_taichi import PlannerConfig, load_map, plan
 from mnhs_taichi.config import make_rng
@@ -173,5 +173,8 @@ def test_refine_returns_only_a_path_the_float64_check_accepts(taichi_cpu):
     path = np.load(MOVINGAI.parent / "refine_grazing_8room_1939.npy")
     assert validate_path(m.free, path)
     tight = refine(TaichiSight(m.free), path, accept=lambda candidate: validate_path(m.free, candidate))
-    assert validate_path(m.free, tight) and path_length(tight) <= path_length(path)
+    assert validate_path(m.free, tight)
     np.testing.assert_array_equal(tight[[0, -1]], path[[0, -1]])
+    # Pulled taut, never through a corner: shorter than the EA's path, no shorter than the exact optimum.
+    exact = exact_optimum("8room_000.map", 1939)["exact"]
+    assert exact * (1 - 1e-6) <= path_length(tight) < path_length(path) - 1.0

@@ -20,8 +20,9 @@ def kernel_free(free, a, b, with_clearance=False):
 
 
 def check_contract(free, a, b, with_clearance=False) -> int:
-    """Assert 0 false free and 0 false blocked outside the eps band; also that the kernel agrees
-    with the reference except inside the band. Returns how many segments were decided by the rule."""
+    """Assert 0 false free and 0 false blocked outside the eps band, for the kernel and the float64
+    reference alike (so they can differ only inside the band). Returns how many segments the rule
+    decided."""
     a32 = np.asarray(a, dtype=np.float32)
     b32 = np.asarray(b, dtype=np.float32)
     must_block, must_free = contract(free, a32, b32)
@@ -30,8 +31,6 @@ def check_contract(free, a, b, with_clearance=False) -> int:
     assert not (got & must_block).any(), "false free"
     assert got[must_free].all(), "false blocked"
     assert not (reference & must_block).any() and reference[must_free].all(), "reference breaks the rule"
-    disagree = got != reference
-    assert not (disagree & (must_block | must_free)).any()
     return int((must_block | must_free).sum())
 
 

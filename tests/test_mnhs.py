@@ -1,33 +1,16 @@
 """MNHS against an independent Dijkstra, the Moving AI optima and the paper's figure 1."""
 
-import heapq
 import math
 
 import numpy as np
 import pytest
 from conftest import movingai_tolerance, random_grid
+from references import dijkstra, grid_dijkstra, octile_dijkstra
 
 from mnhs_taichi.demos import figure1
 from mnhs_taichi.maps import load_map
 from mnhs_taichi.search.mnhs import SearchStatus, mnhs_graph, mnhs_grid
 from mnhs_taichi.maps.movingai import read_scenarios
-
-
-def dijkstra(adj: np.ndarray, source: int) -> np.ndarray:
-    n = len(adj)
-    best = np.full(n, np.inf)
-    best[source] = 0.0
-    heap = [(0.0, source)]
-    while heap:
-        d, i = heapq.heappop(heap)
-        if d > best[i]:
-            continue
-        for j in range(n):
-            w = adj[i, j]
-            if j != i and np.isfinite(w) and d + w < best[j]:
-                best[j] = d + w
-                heapq.heappush(heap, (best[j], j))
-    return best
 
 
 def random_graph(rng, directed=False):
@@ -119,35 +102,6 @@ def test_grid_unreachable_goal_and_bad_arguments():
         mnhs_grid(free, (0, 0), (2, 4), alpha=0)
     with pytest.raises(ValueError, match="connectivity"):
         mnhs_grid(free, (0, 0), (2, 4), connectivity=6)
-
-
-def grid_dijkstra(free: np.ndarray, start, goal, moves, clear) -> float:
-    """Independent reference: Dijkstra over the cell moves (dx, dy), each allowed when
-    ``clear(x, y, dx, dy)``, costing its Euclidean length."""
-    height, width = free.shape
-    best = {start: 0.0}
-    heap = [(0.0, start)]
-    while heap:
-        d, (x, y) = heapq.heappop(heap)
-        if (x, y) == goal:
-            return d
-        if d > best[(x, y)]:
-            continue
-        for dx, dy in moves:
-            nx, ny = x + dx, y + dy
-            if 0 <= nx < width and 0 <= ny < height and free[ny, nx] and clear(x, y, dx, dy):
-                nd = d + math.hypot(dx, dy)
-                if nd < best.get((nx, ny), math.inf):
-                    best[(nx, ny)] = nd
-                    heapq.heappush(heap, (nd, (nx, ny)))
-    return math.inf
-
-
-def octile_dijkstra(free: np.ndarray, start, goal) -> float:
-    """Dijkstra on the 8-connected grid, no corner cutting."""
-    moves = [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy]
-    return grid_dijkstra(free, start, goal, moves,
-                         lambda x, y, dx, dy: not (dx and dy) or (free[y, x + dx] and free[y + dy, x]))
 
 
 @pytest.mark.parametrize("alpha", [1, 2, 3])

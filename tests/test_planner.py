@@ -5,13 +5,14 @@ import math
 import cv2
 import numpy as np
 import pytest
+from conftest import exact_optimum
+from references import octile_dijkstra
 from maps_fixture import paper_map
 
 from mnhs_taichi import GridMap, PlannerConfig, PlanStatus, load_map, plan
 from mnhs_taichi.engine.fitness import Scorer
 from mnhs_taichi.geometry import path_clearance, path_length, validate_path
 from mnhs_taichi.maps.grid import EndpointError, cell_centre, inflate
-from mnhs_taichi.maps.movingai import read_scenarios
 from mnhs_taichi.oracles.rectangles import any_angle_optimum
 
 pytestmark = pytest.mark.usefixtures("taichi_cpu")
@@ -45,27 +46,26 @@ def test_paper_pure_ea_without_seeding_or_refinement_still_solves_the_simple_sce
 
 
 @pytest.mark.slow
-def test_the_maze_is_solved_by_default_with_a_grown_beta():
+def test_the_maze_is_solved_by_default_leg_by_leg_within_a_tenth_of_a_percent_of_the_exact_optimum():
     m = GridMap(free=paper_map("maze"), name="maze")
     result = plan(m, seed=0)
     assert_valid(m.free, result)
-    assert result.beta > 5
-    # An any-angle path through the maze is shorter than the 8-connected grid optimum.
-    from mnhs_taichi.search.mnhs import mnhs_grid
-
-    grid = mnhs_grid(m.free, result.start, result.goal, alpha=1)
-    assert result.length < grid.cost
+    exact = plan(m, config=PlannerConfig(planner="exact")).length
+    assert exact * (1 - 1e-9) <= result.length <= exact * 1.001
+    assert result.legs == 24 and any("evolved in legs of 8 waypoints" in note for note in result.notes)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name, index", [("den312d", -1), ("Berlin_0_256", -1), ("random512-10-0", -3),
-                                         ("8room_000", -5)])
-def test_moving_ai_paths_beat_the_published_octile_optimum(movingai, name, index):
-    m = load_map(movingai / f"{name}.map")
-    problem = read_scenarios(movingai / f"{name}.map.scen")[index]
-    result = plan(m, start=problem.start, goal=problem.goal, seed=0)
-    assert_valid(m.free, result, problem.start, problem.goal)
-    assert result.length <= problem.optimal
+@pytest.mark.parametrize("name, scen_index", [("den312d.map", 319), ("Berlin_0_256.map", 929),
+                                              ("random512-10-0.map", 334), ("8room_000.map", 388)])
+def test_moving_ai_paths_are_within_1e_4_of_the_exact_optimum_and_never_shorter(movingai, name, scen_index):
+    row = exact_optimum(name, scen_index)
+    m = load_map(movingai / name)
+    result = plan(m, start=tuple(row["start"]), goal=tuple(row["goal"]), seed=0)
+    assert_valid(m.free, result, tuple(row["start"]), tuple(row["goal"]))
+    # Shorter than the exact optimum would be a cut corner; these rows' seed is in the optimal class.
+    assert row["exact"] * (1 - 1e-6) <= result.length <= row["exact"] * (1 + 1e-4)
+    assert result.length < row["octile"]
 
 
 def test_same_seed_same_path_and_history():
@@ -167,13 +167,12 @@ def test_infeasibility_gap_leads_toward_a_connection():
 
 def test_grid_planner_returns_the_octile_path():
     m = GridMap(free=paper_map("far_gap")[::4, ::4].copy())
-    result = plan(m, config=PlannerConfig(planner="mnhs", alpha=1))
-    assert_valid(m.free, result)
-    from mnhs_taichi.search.mnhs import mnhs_grid
-
-    search = mnhs_grid(m.free, result.start, result.goal, alpha=1)
-    assert result.expanded == search.expanded > 0
-    assert result.length == pytest.approx(search.cost)
+    for alpha in (1, 2):
+        result = plan(m, config=PlannerConfig(planner="mnhs", alpha=alpha))
+        assert_valid(m.free, result)
+        # The independent Dijkstra's 8-connected optimum (no corner cutting), in cells = px here.
+        assert result.length == pytest.approx(octile_dijkstra(m.free, result.start, result.goal), rel=1e-12)
+        assert result.expanded > 0 and np.all(np.abs(np.diff(result.path, axis=0)) <= 1.0)
 
 
 @pytest.mark.slow

@@ -58,15 +58,17 @@ def test_two_runs_on_one_out_leave_one_complete_recording(maps, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["same.rrd"]
 
 
-def test_ctrl_c_at_start_up_exits_130_in_one_line():
+def test_ctrl_c_at_start_up_exits_130_in_one_line(tmp_path):
     # 0.3 s: inside the package's imports, past Python's own start-up (its first ~50 ms, before
     # app.py runs, are the interpreter's, whatever a script does).
-    run = start_app("--map", "maze.png", "--out", "/tmp/never-written.rrd")
+    out = tmp_path / "never-written.rrd"
+    run = start_app("--map", "maze.png", "--out", out)
     time.sleep(0.3)
     run.send_signal(signal.SIGINT)
     stdout, stderr = run.communicate(timeout=120)
     assert run.returncode == 130, stderr
-    assert "Traceback" not in stderr and stderr.count("\n") <= 1
+    assert stderr == "app.py: interrupted\n" and stdout == ""
+    assert list(tmp_path.iterdir()) == []   # no recording, no temporary file
 
 
 def start_on_a_terminal(*args):

@@ -178,7 +178,8 @@ def _study(args) -> int:
 
     summary = report.write(study, out, args.grid)
     complete = runner.count(study, (TrialState.COMPLETE,))
-    print(f"study {name}: {complete} of {trials} trials complete, {len(problems)} problems x {args.seeds} seeds; "
+    print(f"study {name}: {complete} of {report.plural(trials, 'trial')} complete, "
+          f"{report.plural(len(problems), 'problem')} x {report.plural(args.seeds, 'seed')}; "
           f"results in {out}{os.sep}")
     for family, entry in summary.items():
         chosen = entry["recommended"]["families"][family]

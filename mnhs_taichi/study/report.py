@@ -181,9 +181,16 @@ def _plots(out: Path, trials: list[dict], names: list[str], grid: bool) -> None:
                         ax.text(j, i, f"{value - 1:.0e}" if key == "ratio" else f"{value:.2f}", ha="center",
                                 va="center", fontsize=6, color="w")
             figure.colorbar(image, ax=ax, shrink=0.8)
-        figure.suptitle(f"mean {label}, by alpha and beta")
+        # One family's panel is narrow: the title wraps instead of being clipped.
+        figure.suptitle(f"mean {label}, by alpha and beta" if len(panels) > 1 else
+                        f"mean {label},\nby alpha and beta", fontsize=10 if len(panels) > 1 else 8)
         figure.tight_layout()
         _save(figure, out / f"heatmap_{'quality' if key == 'ratio' else key.removesuffix('_s')}.png")
+
+
+def plural(count: int, noun: str) -> str:
+    """"1 run", "2 runs"."""
+    return f"{count} {noun}" + ("" if count == 1 else "s")
 
 
 def _excess(ratio: float) -> float:
@@ -206,7 +213,7 @@ def setting(row: dict) -> str:
 
 def _markdown(name: str, trials: list[dict], names: list[str], summary: dict, grid: bool) -> str:
     runs = len(trials[0]["runs"])
-    lines = [f"# Study `{name}`: {len(trials)} complete trials, {runs} runs each", "",
+    lines = [f"# Study `{name}`: {plural(len(trials), 'complete trial')}, {plural(runs, 'run')} each", "",
              ("| family | paper: length / optimum | paper: time s | recommended | length / optimum | time s "
               "| fallback share | beats the paper's values |"),
              "|---|---:|---:|---|---:|---:|---:|---|"]
