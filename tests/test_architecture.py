@@ -24,7 +24,7 @@ FORBIDDEN = {
     "sim": {"mnhs_taichi.output", "mnhs_taichi.study", "taichi", "kernels", "rerun"},
     "problem": {"mnhs_taichi.engine", "mnhs_taichi.sim", "mnhs_taichi.output", "taichi", "kernels", "rerun"},
 }
-LARGEST = 310   # lines: about 300
+LARGEST = 300   # lines
 
 
 def imports(path) -> set[str]:

@@ -1,14 +1,11 @@
-"""The fused planner (sections IV-V) as a stepping engine: the EA places waypoints, the kernel builds
-every graph, MNHS scores them, one generation per :meth:`Planner.step`.
+"""The fused planner (sections IV-V) as a stepping engine, one generation per :meth:`Planner.step`;
+the caller owns the loop (pymoo's ``next()``, Optuna's ask/tell), may re-aim the planner between
+steps (:meth:`Planner.update_map`, :meth:`Planner.move_start`) and reads :meth:`Planner.result`.
 
-The caller owns the loop (as with pymoo's ``next()`` or Optuna's ask/tell): it steps, may re-aim the
-planner between steps (:meth:`Planner.update_map`, :meth:`Planner.move_start`) and asks for the
-:meth:`Planner.result` whenever it likes. Beyond the paper, each switchable in
-:class:`~mnhs_taichi.config.PlannerConfig`: part of the first population is seeded from a coarse-grid
-path (``seeding.py``); a route that needs more than ``beta`` waypoints is evolved leg by leg, or with
-``legs=False`` ``beta`` grows to fit it (``seeding.waypoints``, the one beta rule; the two ways are
-the strategies of ``strategies.py``); the reported path is pulled taut (``refine.py``) and has
-always passed the problem's float64 check. The engine never imports Rerun: observers get events.
+Beyond the paper (each switchable in :class:`~mnhs_taichi.config.PlannerConfig`): a coarse-grid seed
+path (``seeding.py``); a route longer than ``beta`` evolved leg by leg, or ``beta`` grown to fit it
+(``seeding.waypoints``, the one beta rule; the strategies of ``strategies.py``); the reported path
+pulled taut (``refine.py``), always passed by the problem's float64 check. Observers get events.
 """
 
 import math
@@ -40,10 +37,9 @@ class Planner:
     ``segments`` (kept while the grid is its own, else asked for ``for_problem``), or a factory
     ``problem -> backend``. ``observer``: see ``events.Observer``.
 
-    Construction only checks the problem (raising ``EndpointError`` or ``ValueError``) and whether
-    start and goal are connected at all (``reachable``; if not, the run ends at once with no path);
-    the line of sight, the seed path and the first population are made at the first :meth:`step`, so
-    a caller can check the input before Taichi starts, and need not start it for an unreachable goal.
+    Construction only checks the problem (``EndpointError``, ``ValueError``) and whether start and goal
+    are connected (``reachable``; if not, the run ends at once with no path); the line of sight, the
+    seed path and the first population are made at the first :meth:`step`, so Taichi starts only then.
     """
 
     def __init__(self, m, start=None, goal=None, config: PlannerConfig = PlannerConfig(), rng=0,
@@ -60,20 +56,15 @@ class Planner:
         self._make_sight = sight_factory(sight)
         t0 = time.perf_counter()
         self.reachable = self.problem.reachable
-        self.generation = 0
-        self.generations = config.generations
+        self.generation, self.generations = 0, config.generations
         self.history: list[GenerationRecord] = []
         self.timings = dict.fromkeys(STAGES, 0.0)
         self.timings["prepare"] = time.perf_counter() - t0   # the connectivity check
         self.notes: list[str] = []
         self.status: PlanStatus | None = None
-        self.beta = config.beta
-        self.should_stop = None
-        self.sight = None
+        self.beta, self.should_stop, self.sight = config.beta, None, None
         self.strategy: OneGraph | LegWise | None = None
-        self._started = False
-        self._fallback: np.ndarray | None = None
-        self._fallback_stale = True
+        self._started, self._fallback, self._fallback_stale = False, None, True
         self._restart = False   # a leg-wise route starts again from a seed path at the next step
         self._pool = PathPool()
         self._result: PlanResult | None = None
@@ -253,9 +244,6 @@ class Planner:
         notify(self.observer, "on_finish", result)
         return result
 
-    def _interrupted(self) -> bool:
-        return self.should_stop is not None and bool(self.should_stop())
-
     def _setup(self) -> None:
         if self._started:
             return
@@ -301,7 +289,8 @@ class Planner:
         notify(self.observer, "on_stage", "seed", True)
         t0 = time.perf_counter()
         try:
-            seeded = seeding.seed_path(self.sight, self.source, self.target, interrupt=self._interrupted)
+            seeded = seeding.seed_path(self.sight, self.source, self.target,
+                                       interrupt=lambda: self.should_stop is not None and bool(self.should_stop()))
         except SearchInterrupted:
             self.status, seeded = PlanStatus.INTERRUPTED, None
         self.timings["seed"] += time.perf_counter() - t0
