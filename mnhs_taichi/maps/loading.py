@@ -191,7 +191,7 @@ def _decode(path: Path) -> np.ndarray:
     import cv2
 
     data = np.fromfile(path, dtype=np.uint8)
-    if data[:8].tobytes() == b"\x89PNG\r\n\x1a\n" and len(data) >= 24:   # the size, before decoding it
+    if data[:8].tobytes() == b"\x89PNG\r\n\x1a\n" and data[12:16].tobytes() == b"IHDR":   # the size, before decoding
         width, height = (int.from_bytes(data[k:k + 4].tobytes(), "big") for k in (16, 20))
         _check_size(path, width, height)
     # OpenCV and libpng log their own decoder complaints; the MapError below says it in one line.
