@@ -80,8 +80,9 @@ def scenario_case(name: str) -> dict:
     grid_map = load_map(scenario.map_path(PROJECT / "maps"))
     metrics = simulate(scenario, grid_map).metrics()
     trajectory = np.asarray(metrics.pop("trajectory"), dtype=np.float64)
-    for timing in ("replan_ms", "first_plan_ms"):
+    for timing in ("replan_ms", "first_plan_ms", "real_time_factor"):
         metrics.pop(timing)
+    metrics.pop("collision_check")   # added after the set was recorded; "complete" on every run here
     metrics["trajectory"] = {"rows": len(trajectory), "first": _floats(trajectory[0]),
                              "last": _floats(trajectory[-1]),
                              "sha256": hashlib.sha256(trajectory.tobytes()).hexdigest()}

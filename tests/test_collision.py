@@ -98,3 +98,41 @@ def test_the_exact_check_agrees_with_dense_sampling():
             at = float(obstacle_gap(shape, ob.position(t), size, radius, a + t * (b - a)))
             assert at == pytest.approx(0.0, abs=1e-7) or (t == 0.0 and at < 0)   # first touch, or from the start
     assert 20 < hits < 130
+
+
+def test_the_neighbour_filter_misses_no_contact_of_a_crowd():
+    # 150 discs and boxes at all speeds against a zigzag robot: the filtered check reports exactly
+    # what checking every obstacle at every tick does.
+    rng = np.random.default_rng(4)
+    obstacles = []
+    for k in range(150):
+        path = rng.uniform(0, 200, size=(int(rng.integers(1, 4)), 2))
+        speed = float(rng.choice([0.0, 20.0, 80.0]))
+        if k % 2:
+            obstacles.append(Obstacle(shape="disc", radius=float(rng.uniform(1, 6)), path=path, speed=speed,
+                                      mode="pingpong"))
+        else:
+            obstacles.append(Obstacle(shape="box", size=tuple(rng.uniform(1, 8, 2)), path=path, speed=speed,
+                                      mode="loop"))
+    times = np.arange(0, 6.0, 0.05)
+    xy = np.stack([100 + 80 * np.sin(times), 100 + 80 * np.cos(1.3 * times)], axis=1)
+    trajectory = np.column_stack([times, xy])
+    expected = []
+    for (t0, ax, ay), (t1, bx, by) in zip(trajectory[:-1], trajectory[1:]):
+        for k, ob in enumerate(obstacles):
+            t = obstacle_contact((ax, ay), (bx, by), t0, t1, 2.0, ob)
+            if math.isfinite(t):
+                expected.append((t, f"obstacle {k}"))
+    got = sorted((c.time, c.what) for c in contacts(trajectory, 2.0, obstacles))
+    assert len(expected) > 30 and got == sorted(expected)
+
+
+def test_the_check_stops_when_asked_and_says_how_far_it_got():
+    from mnhs_taichi.sim.collision import POLL_TICKS, CheckInterrupted
+
+    trajectory = np.column_stack([np.arange(0, 20.0, 0.05), np.linspace(5, 195, 400), np.full(400, 50.0)])
+    polls = []
+    with pytest.raises(CheckInterrupted) as stopped:
+        contacts(trajectory, 1.0, [disc_at(100, 50, 3.0)], should_stop=lambda: polls.append(1) or len(polls) > 2)
+    assert stopped.value.until == pytest.approx(trajectory[2 * POLL_TICKS, 0])
+    assert stopped.value.found == []   # the disc at x = 100 lies beyond the ticks checked

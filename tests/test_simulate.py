@@ -271,6 +271,7 @@ def test_with_no_obstacles_the_robot_drives_the_straight_line_at_top_speed(taich
     # 179 px at 2.5 px a tick: the goal in the 72nd tick, on the straight line all the way.
     assert metrics["reached"] and metrics["collisions"] == 0
     assert metrics["time_to_goal"] == pytest.approx(math.ceil(179 / 2.5) * 0.05)
+    assert metrics["collision_check"] == "complete" and metrics["real_time_factor"] > 0
     assert np.allclose(result.trajectory[:, 2], 50.5) and metrics["distance"] == pytest.approx(179.0)
 
 

@@ -146,19 +146,56 @@ def first_contact(trajectory: np.ndarray, radius: float, obstacles, free: np.nda
     return next(iter(contacts(trajectory, radius, obstacles, free)), None)
 
 
-def contacts(trajectory: np.ndarray, radius: float, obstacles, free: np.ndarray | None = None) -> list[Contact]:
+class CheckInterrupted(Exception):
+    """The whole-run check stopped early (``should_stop``): ``found`` so far, every tick before
+    ``until`` s checked."""
+
+    def __init__(self, found: list, until: float):
+        super().__init__(f"collision check stopped at {until:g} s")
+        self.found, self.until = found, until
+
+
+POLL_TICKS = 64   # ticks between two polls of should_stop
+
+
+def contacts(trajectory: np.ndarray, radius: float, obstacles, free: np.ndarray | None = None,
+             should_stop=None) -> list[Contact]:
     """Every collision of a run: one :class:`Contact` per tick and thing hit (the first moment in that
-    tick), in time order."""
+    tick), in time order.
+
+    Each obstacle's centre at every tick comes from one vectorised call; a tick is checked exactly
+    only against the obstacles that could reach the robot's segment in it (centre within the robot
+    radius, the obstacle's extent and the distance it covers in the tick), so a crowd costs little
+    more than its neighbours. ``should_stop`` is polled every ``POLL_TICKS`` ticks
+    (:class:`CheckInterrupted`)."""
     trajectory = np.asarray(trajectory, dtype=np.float64)
     found = []
-    for (t0, ax, ay), (t1, bx, by) in itertools.pairwise(trajectory):
+    times = trajectory[:, 0]
+    if obstacles and len(trajectory) > 1:
+        centres = np.stack([ob.position(times) for ob in obstacles], axis=1)   # (T, K, 2)
+        extent = np.array([ob.radius if ob.shape == "disc" else math.hypot(*ob.size) / 2.0 for ob in obstacles])
+        speed = np.array([ob.speed for ob in obstacles])
+    for tick, ((t0, ax, ay), (t1, bx, by)) in enumerate(itertools.pairwise(trajectory)):
+        if should_stop is not None and tick % POLL_TICKS == 0 and should_stop():
+            raise CheckInterrupted(sorted(found, key=lambda contact: contact.time), float(t0))
         a, b = (ax, ay), (bx, by)
-        for k, obstacle in enumerate(obstacles):
-            t = obstacle_contact(a, b, t0, t1, radius, obstacle)
-            if math.isfinite(t):
-                found.append(Contact(t, f"obstacle {k}"))
+        if obstacles:
+            near = _near(np.array(a), np.array(b), centres[tick], radius + extent + speed * (t1 - t0) + 1e-9)
+            for k in np.flatnonzero(near):
+                t = obstacle_contact(a, b, t0, t1, radius, obstacles[k])
+                if math.isfinite(t):
+                    found.append(Contact(t, f"obstacle {k}"))
         if free is not None:
             t = map_contact(free, a, b, t0, t1, radius)
             if math.isfinite(t):
                 found.append(Contact(t, "map"))
     return sorted(found, key=lambda contact: contact.time)
+
+
+def _near(a: np.ndarray, b: np.ndarray, centres: np.ndarray, reach: np.ndarray) -> np.ndarray:
+    """(K,) bool: the centres within ``reach`` of the segment a-b."""
+    d = b - a
+    length2 = float(d @ d)
+    t = np.clip((centres - a) @ d / length2, 0.0, 1.0) if length2 > 0 else np.zeros(len(centres))
+    gap = np.hypot(*(a + t[:, None] * d - centres).T)
+    return gap <= reach

@@ -28,6 +28,8 @@ class SimResult:
     events: list
     contacts: list
     lower_bound_time: float | None
+    checked_until: float | None = None   # the collision check stopped early (Ctrl-C) at this time, s
+    wall_seconds: float | None = None    # the ticks' wall time, for the real-time factor
 
     def metrics(self) -> dict:
         """The metrics file's content (SPEC), with ``replanner`` and ``first_plan_ms`` beside."""
@@ -49,6 +51,8 @@ class SimResult:
             "replan_ms": {"median": stat(np.median), "p95": stat(lambda v: np.percentile(v, 95)), "max": stat(np.max)},
             "replanner": self.replanner, "replans_found": self.replans_found,
             "first_plan_ms": rounded(self.first_plan_ms),
+            "real_time_factor": rounded(self.trajectory[-1, 0] / self.wall_seconds) if self.wall_seconds else None,
+            "collision_check": "complete" if self.checked_until is None else f"stopped at {self.checked_until:g} s",
             "trajectory": [[round(float(t), 4), round(float(x), 4), round(float(y), 4)] for t, x, y in self.trajectory],
         }
 

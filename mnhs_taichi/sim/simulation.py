@@ -31,7 +31,7 @@ import numpy as np
 from mnhs_taichi.events import listens, notify
 from mnhs_taichi.geometry import keeps_clearance, path_clearance, path_length
 from mnhs_taichi.problem import Problem
-from mnhs_taichi.sim.collision import contacts
+from mnhs_taichi.sim.collision import CheckInterrupted, contacts
 from mnhs_taichi.sim.config import SimConfig
 from mnhs_taichi.sim.controller import choose_move, pieces
 from mnhs_taichi.sim.occupancy import Occupancy
@@ -82,6 +82,9 @@ def static_optimum(problem: Problem) -> float:
     from mnhs_taichi.exact import ExactPlanner
 
     return ExactPlanner(problem, config=PlannerConfig(planner="exact", radius=problem.radius)).run().length
+
+
+CHECK_AFTER_INTERRUPT = 1.0   # s the collision check may take after an interrupt
 
 
 class Simulation:
@@ -203,30 +206,43 @@ class Simulation:
         return self.replan_ms[-1], plan
 
     def run(self, should_stop=None) -> SimResult:
-        """Step to the end; ``should_stop()`` is polled while the first plan is made and before every
-        tick, and True ends the run there (not reached)."""
+        """Step to the end; ``should_stop()`` is polled while the first plan is made, before every tick
+        and during the collision check, and True ends the run there (not reached; the check of what
+        ran then takes at most ``CHECK_AFTER_INTERRUPT`` s more and says how far it got)."""
         self.start(should_stop)
+        t0 = time.perf_counter()
         while not self.done:
             if should_stop is not None and should_stop():
                 self.interrupted = True
                 self._event(self.t, "interrupted")
                 break
             self.step()
-        return self.result()
+        self.wall_seconds = time.perf_counter() - t0
+        if self.interrupted:   # the check goes on for at most a second more, then says how far it got
+            ends = time.perf_counter() + CHECK_AFTER_INTERRUPT
+            return self.result(lambda: time.perf_counter() > ends)
+        return self.result(should_stop)
 
-    def result(self) -> SimResult:
-        """The run so far, its trajectory checked exactly for collisions (once)."""
+    def result(self, should_stop=None) -> SimResult:
+        """The run so far, its trajectory checked exactly for collisions (once; ``should_stop`` is
+        polled during the check, which then covers the run up to ``checked_until``)."""
         self.start()
         if self._result is not None and self._result.trajectory.shape[0] == len(self.trajectory):
             return self._result
         trajectory = np.asarray(self.trajectory, dtype=np.float64)
         robot = self.scenario.robot
-        found = contacts(trajectory, robot.radius, self.scenario.obstacles, self.problem.free)
+        checked_until = None
+        try:
+            found = contacts(trajectory, robot.radius, self.scenario.obstacles, self.problem.free, should_stop)
+        except CheckInterrupted as stopped:
+            found, checked_until = stopped.found, stopped.until
+            self.interrupted = True
         for contact in found:
             self._event(contact.time, f"collision with {contact.what}")
         bound = None if self.lower_bound is None else self.lower_bound / robot.speed
         self._result = SimResult(self.scenario, self.replanner_kind, self.seed, self.reached, trajectory, self.plans,
-                                 self.replan_ms, self.replans_found, self.first_ms, list(self.events), found, bound)
+                                 self.replan_ms, self.replans_found, self.first_ms, list(self.events), found, bound,
+                                 checked_until=checked_until, wall_seconds=getattr(self, "wall_seconds", None))
         return self._result
 
     def _event(self, t: float, text: str) -> None:
