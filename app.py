@@ -254,6 +254,12 @@ def planned(args, config, planner, recorder, interrupted: list):
                 arch = "none (start and goal are not connected)"
             else:
                 arch = mnhs_taichi.init(args.arch)
+                if config.planner == "exact":
+                    from mnhs_taichi.runtime import supports_int64
+
+                    if not supports_int64():
+                        raise BackendError(f"--planner exact needs 64-bit integers in kernels, which {arch} "
+                                           "lacks (shaderInt64): use --arch cpu")
         for warning in caught:
             if issubclass(warning.category, BackendWarning):
                 print(f"app.py: warning: {warning.message}", file=sys.stderr)

@@ -107,6 +107,7 @@ def init(arch: str = "cpu", *, debug: bool = False, threads: int | None = None) 
         running = f"vulkan (software: {device})"
     if fallback:
         warnings.warn(f"arch gpu: {fallback}, running on the CPU", BackendWarning, stacklevel=2)
+    _started.clear()
     _started.update(requested=(arch, debug, threads), running=running)
     return running
 
@@ -115,3 +116,28 @@ def ensure_started() -> str:
     """Start Taichi on the CPU unless it already runs; returns the running backend."""
     return _started["running"] if _started else init("cpu")
 
+
+
+def supports_int64() -> bool:
+    """Does the running backend take 64-bit integers in kernels? (Vulkan devices without
+    ``shaderInt64`` refuse them; Taichi has no query for it, so a two-line kernel is tried, once.)"""
+    running = ensure_started()
+    if "int64" not in _started:
+        if running in ("x64", "arm64", "cuda"):
+            _started["int64"] = True
+        else:
+            import numpy as np
+            import taichi as ti
+
+            @ti.kernel
+            def probe(out: ti.types.ndarray(dtype=ti.i64, ndim=1)):
+                out[0] = ti.cast(1, ti.i64) << 40
+
+            out = np.zeros(1, dtype=np.int64)
+            try:
+                with silenced_stderr():
+                    probe(out)
+                _started["int64"] = bool(out[0] == 1 << 40)
+            except Exception:  # noqa: BLE001  (Taichi's own error for a device that cannot)
+                _started["int64"] = False
+    return _started["int64"]

@@ -64,3 +64,11 @@ def test_the_compiled_grid_search_says_it_runs_on_the_host_on_vulkan(vulkan_devi
     assert done.returncode == 0, done.stderr
     cost, count, message = done.stdout.strip().split(" ", 2)
     assert float(cost) == pytest.approx(29 * 2 ** 0.5 + 10) and count == "1" and "Python loop" in message
+
+
+def test_the_int64_probe_answers_before_the_exact_planner_runs(vulkan_device):
+    code = ("import mnhs_taichi\nfrom mnhs_taichi.runtime import supports_int64\n"
+            "mnhs_taichi.init('vulkan')\nprint(supports_int64())\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=PROJECT)
+    # lavapipe has shaderInt64; a device without it answers False, and --planner exact says so in one line.
+    assert done.returncode == 0 and done.stdout.strip().splitlines()[-1] == "True", done.stderr

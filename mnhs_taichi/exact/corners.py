@@ -217,6 +217,11 @@ class ExactPlanner(SearchPlanner):
     STAGE = "search"
 
     def _search(self, should_stop):
+        from mnhs_taichi.runtime import BackendError, supports_int64
+
+        if not supports_int64():   # said before anything runs, instead of a crash inside Taichi
+            raise BackendError(f"the exact planner's kernels need 64-bit integers, which {ensure_started()} lacks "
+                               "(shaderInt64): run it with --arch cpu")
         graph = CornerGraph(self.free)
         vertices, _, expanded = shortest_path(self.free, cell_centre(self.start), cell_centre(self.goal),
                                               should_stop, graph)
