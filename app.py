@@ -182,10 +182,28 @@ def prepare(args):
         pathfile.check_target(args.path_out, grid_map.has_scale)
     if args.png is not None:
         check_target("--png", args.png, (".png",), "a picture")
-    planner = make_planner(grid_map, args.start, args.goal, config, seed=args.seed)
+    problem = exact_endpoints(args, grid_map, config)
+    planner = make_planner(problem, args.start, args.goal, config, seed=args.seed)
     out = check_target("--out", args.out or default_recording(grid_map.name, "" if config.planner == "ea" else config.planner),
                        (".rrd",), "a recording")
     return grid_map, config, planner, out
+
+
+def exact_endpoints(args, grid_map, config):
+    """The map, or for the fused planner with metre endpoints, the problem between those very points
+    (checked as their cells are; the exact and grid planners plan between cell centres)."""
+    points = {name: getattr(args, f"{name}_px", None) for name in ("start", "goal")}
+    if config.planner != "ea" or all(p is None for p in points.values()):
+        return grid_map
+    from mnhs_taichi import Problem
+
+    problem = Problem.build(grid_map, config.radius, args.start, args.goal)
+    if points["start"] is not None:
+        problem = problem.moved(points["start"])
+    if points["goal"] is not None:
+        problem = problem.retargeted(points["goal"])
+    args.start, args.goal = None, None   # the problem has them
+    return problem
 
 
 def default_recording(name: str, variant: str):
@@ -214,6 +232,7 @@ def in_metres(args, grid_map) -> None:
         if getattr(args, px_name) is not None:
             raise BadInput(f"--{px_name} and --{px_name}-m name the same point: give one")
         setattr(args, px_name, grid_map.world_cell(point, f"--{px_name}-m"))
+        setattr(args, f"{px_name}_px", grid_map.to_pixels([point])[0])   # the point itself, for the fused planner
     if args.radius_m is not None and args.radius:
         raise BadInput("--radius and --radius-m give the same radius: give one")
     for name, px_name, unit in (("radius_m", "radius", "m"), ("speed_m", "speed", "m/s")):

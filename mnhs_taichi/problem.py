@@ -93,10 +93,19 @@ class Problem:
     def moved(self, point) -> "Problem":
         """The same problem from the float point ``point`` (x, y) px (the robot's position); its start
         cell is the one that holds it. Raises :class:`EndpointError` off the map."""
+        point, start = self._on_map(point, "start")
+        # The grids stay, and so does a clearance field already made.
+        return replace(self, source=point, start=start, clearance_field=self.__dict__.get("clearance", self.clearance_field))
+
+    def retargeted(self, point) -> "Problem":
+        """The same problem to the float point ``point`` (x, y) px; its goal cell is the one that holds
+        it (every point of a free cell of ``grown`` keeps the radius). Raises :class:`EndpointError`."""
+        point, goal = self._on_map(point, "goal")
+        return replace(self, target=point, goal=goal, clearance_field=self.__dict__.get("clearance", self.clearance_field))
+
+    def _on_map(self, point, role: str) -> tuple[np.ndarray, tuple[int, int]]:
         point = np.asarray(point, dtype=np.float64).reshape(2)
         height, width = self.shape
         if not (np.isfinite(point).all() and 0 < point[0] < width and 0 < point[1] < height):
-            raise EndpointError(f"start {tuple(point)} is off the map ({width}x{height} px)")
-        start = (int(point[0]), int(point[1]))
-        # The grids stay, and so does a clearance field already made.
-        return replace(self, source=point, start=start, clearance_field=self.__dict__.get("clearance", self.clearance_field))
+            raise EndpointError(f"{role} {tuple(point)} is off the map ({width}x{height} px)")
+        return point, (int(point[0]), int(point[1]))

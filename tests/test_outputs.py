@@ -45,7 +45,7 @@ def test_the_nav_path_faces_along_the_path_and_files_are_rounded(tmp_path):
     done = run_app("--map", "maps/lab.yaml", "--start-m", "-4.5,3.0", "--goal-m", "4.5,-3.0", "--radius-m", "0.15",
                    "--population", 30, "--generations", 15, "--path-out", out, "--out", tmp_path / "lab.rrd")
     assert done.returncode == 0, done.stderr
-    assert "= (-4.475, 2.975) -> (4.525, -3.025) m, robot radius 3 px = 0.15 m" in done.stdout
+    assert "= (-4.500, 3.000) -> (4.500, -3.000) m, robot radius 3 px = 0.15 m" in done.stdout
     message = yaml.safe_load(out.read_text())
     assert message["header"]["stamp"] == {"sec": 0, "nanosec": 0} and "&" not in out.read_text()
     xy = np.array([[p["pose"]["position"]["x"], p["pose"]["position"]["y"]] for p in message["poses"]])

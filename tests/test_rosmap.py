@@ -123,9 +123,10 @@ def test_a_plan_from_metres_writes_the_path_file(tmp_path, suffix):
         record = json.loads(out.read_text())
         path = np.asarray(record["path_px"])
         assert record["status"] == "found" and record["seed"] == 0
-        assert path[0].tolist() == [30.5, 40.5] and path[-1].tolist() == [210.5, 160.5]
+        # The metre endpoints exactly, not their cells' centres (-4.5 m is the corner of cell 30).
+        assert path[0].tolist() == [30.0, 40.0] and path[-1].tolist() == [210.0, 160.0]
         np.testing.assert_allclose(record["path_m"], lab.to_world(path))
-        np.testing.assert_allclose(record["path_m"][0], [-4.475, 2.975])   # the start cell's centre
+        assert record["path_m"][0] == [-4.5, 3.0] and record["path_m"][-1] == [4.5, -3.0]
         assert record["length_m"] == pytest.approx(record["length_px"] * 0.05)
         assert record["length_px"] == pytest.approx(float(np.sum(np.hypot(*np.diff(path, axis=0).T))))
     elif suffix == ".csv":
@@ -137,7 +138,7 @@ def test_a_plan_from_metres_writes_the_path_file(tmp_path, suffix):
         message = yaml.safe_load(out.read_text())
         assert message["header"]["frame_id"] == "map"
         xy = [[p["pose"]["position"]["x"], p["pose"]["position"]["y"]] for p in message["poses"]]
-        assert xy[0] == pytest.approx([-4.475, 2.975]) and len(xy) >= 2
+        assert xy[0] == [-4.5, 3.0] and xy[-1] == [4.5, -3.0] and len(xy) >= 2
 
 
 def test_the_path_file_without_a_scale_leaves_the_metres_out(tmp_path):

@@ -4,10 +4,12 @@ import math
 
 
 def _metres(grid_map, result) -> str:
-    """The endpoints (their cells' centres) in the map frame's metres, on a map with a scale."""
+    """The endpoints in the map frame's metres, on a map with a scale: the path's own ends (a metre
+    endpoint is kept exactly), else the cells' centres."""
     if not grid_map.has_scale:
         return ""
-    (sx, sy), (gx, gy) = grid_map.to_world([[c + 0.5 for c in result.start], [c + 0.5 for c in result.goal]])
+    ends = result.path[[0, -1]] if result.feasible else [[c + 0.5 for c in result.start], [c + 0.5 for c in result.goal]]
+    (sx, sy), (gx, gy) = grid_map.to_world(ends)
     return f" = ({sx:.3f}, {sy:.3f}) -> ({gx:.3f}, {gy:.3f}) m"
 
 
