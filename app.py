@@ -106,34 +106,13 @@ def build_parser():
 
 
 def options_markdown() -> str:
-    """``docs/options.md``: every option of the parser, group by group, as tables (a test keeps the
-    file equal to this; ``python app.py --options-markdown > docs/options.md`` writes it)."""
-    import argparse
-    import re
+    """``docs/options.md``: every option of the parser as tables (a test keeps the file equal to this;
+    ``python app.py --options-markdown > docs/options.md`` writes it)."""
+    from mnhs_taichi.output.options import parser_markdown
 
-    parser = build_parser()
-    out = ["# Options of `app.py`", "",
-           "Made from the command's own parser (`python app.py --options-markdown`); `python app.py --help`",
-           "prints the same. [usage.md](usage.md) says how they work together.", ""]
-    for group in parser._action_groups:
-        actions = [a for a in group._group_actions if a.option_strings and a.dest not in ("help", "options_markdown")]
-        if not actions:
-            continue
-        out += [f"## {group.title}", "", "| option | default | meaning |", "|---|---|---|"]
-        for action in actions:
-            flags = " / ".join(f"`{flag}`" for flag in action.option_strings)
-            if action.choices:
-                flags += " " + "\\|".join(str(c) for c in action.choices)
-            elif action.nargs != 0 and not isinstance(action, argparse.BooleanOptionalAction):
-                flags += f" {action.metavar or action.dest.upper()}"
-            default = action.default
-            shown = "" if default is None or default is argparse.SUPPRESS else (
-                ("on" if default else "off") if isinstance(default, bool) else f"{default}")
-            meaning = re.sub(r"\(default: [^,)]*, the paper's\)", "(the paper's)", action.help or "")
-            meaning = re.sub(r" ?\(default: [^)]*\)", "", meaning).replace("|", "\\|")
-            out.append(f"| {flags} | {shown} | {meaning} |")
-        out.append("")
-    return "\n".join(out)
+    return parser_markdown(build_parser(), "Options of `app.py`", [
+        "Made from the command's own parser (`python app.py --options-markdown`); `python app.py --help`",
+        "prints the same. [usage.md](usage.md) says how they work together."], skip=("help", "options_markdown"))
 
 
 class BadInput(Exception):
