@@ -19,7 +19,7 @@ import numpy as np
 from mnhs_taichi.errors import EndpointError
 from mnhs_taichi.geometry import keeps_clearance, validate_path
 from mnhs_taichi.maps import GridMap
-from mnhs_taichi.maps.grid import as_grid_map, cell_centre, clearance, connected, problem_grid
+from mnhs_taichi.maps.grid import as_grid_map, cell_centre, clearance, connected, inflate, problem_grid
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,8 +85,6 @@ class Problem:
             raise ValueError(f"the new grid must have the map's shape {self.shape}, got {free.shape}")
         if grown is not None and np.shape(grown) != free.shape:
             raise ValueError(f"the grown grid must have the map's shape {free.shape}, got {np.shape(grown)}")
-        from mnhs_taichi.maps.grid import inflate
-
         grown = inflate(free, self.radius) if grown is None else np.array(grown, dtype=bool)
         return replace(self, free=free, grown=grown, clearance_field=clearance_field)
 

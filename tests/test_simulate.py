@@ -314,3 +314,21 @@ def test_bad_scenario_runs_are_one_line_exit_2(crossing, args, says):
     (crossing / "split.toml").write_text(CROSSING.format(map="split.png"))
     done = run_app(*[a.format(dir=crossing) for a in args])
     assert done.returncode == 2 and done.stderr.count("\n") == 1 and says in done.stderr, done.stderr
+
+
+def test_a_simulation_steps_one_tick_at_a_time(taichi_cpu, crossing):
+    from mnhs_taichi.sim import SimConfig, Simulation, load_scenario
+
+    scenario = load_scenario(crossing / "crossing.toml")
+    sim = Simulation(scenario, config=SimConfig(replan_every=0.5), seed=0)   # its map found from the scenario
+    ticks = [sim.step() for _ in range(12)]
+    assert [round(t.t, 9) for t in ticks] == [round(0.05 * k, 9) for k in range(1, 13)] and not sim.done
+    steps = np.hypot(*np.diff([np.add(scenario.start, 0.5), *[t.position for t in ticks]], axis=0).T)
+    assert steps.max() <= scenario.robot.speed * scenario.dt + 1e-9   # never above top speed
+    assert all(t.move in ("drive", "slow", "wait", "step aside", "stuck") for t in ticks)
+    assert sum(t.replan_ms is not None for t in ticks) >= 1   # a steady re-plan at 0.5 s, at least
+    result = sim.result()
+    assert result.trajectory.shape == (13, 3) and result.lower_bound_time is None and not result.reached
+    while not sim.done:
+        sim.step()
+    assert sim.result().reached and sim.result().contacts == []

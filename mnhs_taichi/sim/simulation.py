@@ -98,14 +98,14 @@ class Simulation:
     def __init__(self, scenario: Scenario, grid_map=None, config: SimConfig = SimConfig(),  # noqa: B008
                  replanner: str = "warm", seed: int | None = None, observer=None, lower_bound: float | None = None,
                  problem: Problem | None = None):
-        from mnhs_taichi.maps import load_map
+        from mnhs_taichi.maps import MAPS, load_map
 
         self.seed = scenario.seed if seed is None else int(seed)
         self.scenario = shifted(scenario, self.seed)
         robot = self.scenario.robot
         planner = dataclasses.replace(config.planner, radius=robot.radius, planner="ea")
         self.config = dataclasses.replace(config, planner=planner)
-        grid_map = load_map(scenario.map_path()) if grid_map is None and problem is None else grid_map
+        grid_map = load_map(scenario.map_path(MAPS)) if grid_map is None and problem is None else grid_map
         self.problem = problem if problem is not None else Problem.build(grid_map, robot.radius, scenario.start,
                                                                          scenario.goal)
         check_on_map(self.scenario, self.problem.shape)
