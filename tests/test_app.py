@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from cli import APP, block_image, run_app
 from conftest import PROJECT
-from rrd import blueprint_views, read_recording, scalars
+from rrd import blueprint_views, component, read_recording, scalars
 
 PER_GENERATION = ["/map/population", "/map/best/waypoints", "/map/best/edges", "/map/best/path",
                   "/fitness/best", "/fitness/mean", "/stats/feasible_share"]
@@ -47,6 +47,17 @@ def test_run_writes_every_entity_at_every_generation(small_map, tmp_path):
     assert set(rec["/map/robot"]["timelines"]) == {"sim_time"}
     robot = rec["/map/robot"]["timelines"]["sim_time"]
     assert len(robot) > 10 and robot[0] == 0 and robot == sorted(robot)
+    # The robot drives the final path at --speed 400 px/s: it arrives at length / 400 s, and every
+    # position it is drawn at lies on that path.
+    final = np.asarray(component(out, "/map/final/path", "LineStrips2D:strips")[0][0], dtype=np.float64)
+    length = float(np.hypot(*np.diff(final, axis=0).T).sum())
+    assert abs(robot[-1] * 1e-9 - length / 400.0) < 1e-6
+    positions = np.concatenate([np.asarray(p, dtype=np.float64) for p in component(out, "/map/robot", "Points2D:positions")])
+    a, b = final[:-1], final[1:]
+    for q in positions:
+        t = np.clip(np.einsum("ij,ij->i", q - a, b - a) / np.einsum("ij,ij->i", b - a, b - a), 0.0, 1.0)
+        assert np.min(np.hypot(*(a + t[:, None] * (b - a) - q).T)) < 1e-3
+    assert np.allclose(positions[[0, -1]], final[[0, -1]], atol=1e-3)
     assert rec["__blueprints__"] >= 1
     best = scalars(out, "/fitness/best")
     assert len(best) == 6 and all(b2 <= b1 + 1e-6 for b1, b2 in zip(best, best[1:]))  # elitism

@@ -129,11 +129,22 @@ def test_a_plan_from_metres_writes_the_path_file(tmp_path, suffix):
         assert record["path_m"][0] == [-4.5, 3.0] and record["path_m"][-1] == [4.5, -3.0]
         assert record["length_m"] == pytest.approx(record["length_px"] * 0.05)
         assert record["length_px"] == pytest.approx(float(np.sum(np.hypot(*np.diff(path, axis=0).T))))
+        # --radius-m 0.15 at 0.05 m/px: 3 px from every obstacle square (dense samples, brute force).
+        ys, xs = np.nonzero(~lab.free)
+        steps = [np.linspace(a, b, int(np.ceil(np.hypot(*(b - a)) / 0.25)) + 1) for a, b in zip(path[:-1], path[1:])]
+        samples = np.concatenate(steps)
+        dx = np.maximum(np.abs(samples[:, None, 0] - (xs + 0.5)) - 0.5, 0.0)
+        dy = np.maximum(np.abs(samples[:, None, 1] - (ys + 0.5)) - 0.5, 0.0)
+        assert np.hypot(dx, dy).min() >= 3.0 - 1e-6
     elif suffix == ".csv":
         rows = list(csv.DictReader(out.read_text().splitlines()))
         assert list(rows[0]) == ["x_px", "y_px", "x_m", "y_m"]
         px = np.array([[float(r["x_px"]), float(r["y_px"])] for r in rows])
-        np.testing.assert_allclose([[float(r["x_m"]), float(r["y_m"])] for r in rows], lab.to_world(px))
+        metres = np.array([[float(r["x_m"]), float(r["y_m"])] for r in rows])
+        # By the frame's own formula: x = ox + x_px r, y = oy + (H - y_px) r (origin -6, -5; r 0.05; H 200).
+        np.testing.assert_allclose(metres, np.stack([-6.0 + px[:, 0] * 0.05, -5.0 + (200 - px[:, 1]) * 0.05], 1),
+                                   atol=1e-6)
+        assert metres[-1].tolist() == [4.5, -3.0]
     else:
         message = yaml.safe_load(out.read_text())
         assert message["header"]["frame_id"] == "map"

@@ -194,7 +194,12 @@ def test_the_robot_slows_or_waits_for_a_disc_crossing_ahead():
     plan = np.array([[80.0, 50.0], [190.0, 50.0]])
     crossing = disc([[100, 10], [100, 90]], 40.0, 8.0, phase=0.75)   # at (100, 40), heading down
     move = choose_move(plan[0], plan, sense([crossing], 0.0), open_map(), ROBOT, 0.05)
-    assert move.kind in ("slow", "wait") and move.safe
+    assert move.kind in ("slow", "wait")
+    # Independently of the controller's own verdict: the exact contact check of the tick it chose
+    # finds no contact, and driving on at top speed would have met the disc within a second.
+    assert obstacle_contact(plan[0], move.point, 0.0, 0.05, ROBOT.radius, crossing) == math.inf
+    ahead = plan[0] + np.array([ROBOT.speed * 1.0, 0.0])
+    assert math.isfinite(obstacle_contact(plan[0], ahead, 0.0, 1.0, ROBOT.radius, crossing))
 
 
 def test_a_drive_round_a_corner_never_cuts_into_the_wall():
