@@ -92,14 +92,17 @@ class Problem:
         """The same problem from the float point ``point`` (x, y) px (the robot's position); its start
         cell is the one that holds it. Raises :class:`EndpointError` off the map."""
         point, start = self._on_map(point, "start")
-        # The grids stay, and so does a clearance field already made.
-        return replace(self, source=point, start=start, clearance_field=self.__dict__.get("clearance", self.clearance_field))
+        return replace(self, source=point, start=start, clearance_field=self._clearance_made())
 
     def retargeted(self, point) -> "Problem":
         """The same problem to the float point ``point`` (x, y) px; its goal cell is the one that holds
         it (every point of a free cell of ``grown`` keeps the radius). Raises :class:`EndpointError`."""
         point, goal = self._on_map(point, "goal")
-        return replace(self, target=point, goal=goal, clearance_field=self.__dict__.get("clearance", self.clearance_field))
+        return replace(self, target=point, goal=goal, clearance_field=self._clearance_made())
+
+    def _clearance_made(self) -> np.ndarray | None:
+        """The clearance field a moved endpoint keeps (the grids stay): the one made, or handed in."""
+        return self.__dict__.get("clearance", self.clearance_field)
 
     def _on_map(self, point, role: str) -> tuple[np.ndarray, tuple[int, int]]:
         point = np.asarray(point, dtype=np.float64).reshape(2)

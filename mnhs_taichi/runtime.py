@@ -18,6 +18,7 @@ import warnings
 from mnhs_taichi.stdio import silenced_stderr, stderr_to
 
 ARCHES = ("cpu", "gpu", "cuda", "vulkan")
+CPU_BACKENDS = ("x64", "arm64")   # what Taichi calls its CPU backend, by machine
 
 _started: dict[str, str] = {}
 
@@ -118,12 +119,17 @@ def ensure_started() -> str:
 
 
 
+def on_cpu() -> bool:
+    """Does Taichi run (start, if it has not) on the CPU backend?"""
+    return ensure_started() in CPU_BACKENDS
+
+
 def supports_int64() -> bool:
     """Does the running backend take 64-bit integers in kernels? (Vulkan devices without
     ``shaderInt64`` refuse them; Taichi has no query for it, so a two-line kernel is tried, once.)"""
     running = ensure_started()
     if "int64" not in _started:
-        if running in ("x64", "arm64", "cuda"):
+        if on_cpu() or running == "cuda":
             _started["int64"] = True
         else:
             import numpy as np

@@ -2,8 +2,8 @@
 ``core._search_grid_one``'s compiled twin, with the same result.
 
 The search runs in slices of ``SLICE`` expansions (about 15 ms here), so ``interrupt`` is polled
-before the first and between them (the Python loop polls every 1024), and its heap starts at four entries a cell of the grid's side and
-doubles when a slice finds it full.
+before the first and between them (the Python loop polls every 1024), and its heap starts at four
+entries a cell of the grid's side and doubles when a slice finds it full.
 """
 
 import math
@@ -22,10 +22,10 @@ def available(warn: bool = False) -> bool:
     ``warn``: say so once, as a :class:`~mnhs_taichi.runtime.BackendWarning`."""
     import warnings
 
-    from mnhs_taichi.runtime import BackendWarning, ensure_started
+    from mnhs_taichi.runtime import BackendWarning, ensure_started, on_cpu
 
     running = ensure_started()
-    if running in ("x64", "arm64"):
+    if on_cpu():
         return True
     if warn:
         warnings.warn(f"the compiled grid search runs on the CPU backend only; on {running} the Python loop "
@@ -34,10 +34,11 @@ def available(warn: bool = False) -> bool:
 
 
 def grid_astar(cells: np.ndarray, source: int, target: int, moves: list, stride: int, goal: tuple[int, int],
-               squared: bool, record: bool, interrupt=None) -> Found:
+               squared: bool, heuristic, record: bool, interrupt=None) -> Found:
     """A* from node ``source`` to ``target`` of the padded grid ``cells`` (uint8, 1 = free, flat) of
     row length ``stride``. ``moves``: (offset, x-side offset, y-side offset, cost), a side offset 0
-    for a straight move; ``goal``: the target's (x, y) in the padded grid, for the heuristic."""
+    for a straight move; ``goal``: the target's (x, y) in the padded grid, for the kernel's heuristic
+    (``squared`` or Euclidean), which is the caller's ``heuristic(node)`` computed in the kernel."""
     from kernels import gridsearch as kernel
 
     size = len(cells)
@@ -52,7 +53,7 @@ def grid_astar(cells: np.ndarray, source: int, target: int, moves: list, stride:
     heap = [np.zeros(capacity, np.float64), np.zeros(capacity, np.float64), np.zeros(capacity, np.int32),
             np.zeros(capacity, np.int32)]
     g[source] = 0.0
-    h = float(_heuristic(source, stride, goal, squared))
+    h = float(heuristic(source))
     heap[0][0], heap[1][0], heap[2][0], heap[3][0] = h, -0.0, 0, source
     discovered[0] = source
     state = np.array([1, 1, 0, 1, kernel.RUNNING], dtype=np.int32)
@@ -76,8 +77,3 @@ def grid_astar(cells: np.ndarray, source: int, target: int, moves: list, stride:
     if record:   # (step, neuron, node) rows, as the Python loop records them
         trace = np.stack([np.arange(done), np.zeros(done, np.int64), expanded[:done]], axis=1)
     return _finished(status == kernel.FOUND, source, target, g, parent, done, discovered[:seen], trace)
-
-
-def _heuristic(node: int, stride: int, goal, squared: bool) -> float:
-    dx, dy = node % stride - goal[0], node // stride - goal[1]
-    return float(dx * dx + dy * dy) if squared else math.hypot(dx, dy)

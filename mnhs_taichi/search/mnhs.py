@@ -189,7 +189,7 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
         moves = ([(o, 0, 0, 1.0) for o in straight] + [(o, x, y, SQRT2) for o, x, y in diagonal]
                  + [(o, x, y, math.sqrt(5.0)) for o, x, y in knight])
         found = compiled.grid_astar(padded, source, target, moves, stride, (goal_x, goal_y), heuristic == "squared",
-                                    record, interrupt)
+                                    h, record, interrupt)
     elif specialised:   # A*: the specialised loop, the same expansions in the same order
         found = _search_grid_one(cells, source, target, straight, diagonal, h, record, interrupt, knight)
     else:
