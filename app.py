@@ -344,8 +344,8 @@ def prepare_scenario(args, argv: list[str]):
     from mnhs_taichi.maps import MAPS
     from mnhs_taichi.output.files import check_target
     from mnhs_taichi.output.recording import SimRecorder
-    from mnhs_taichi.sim.scenario import check_on_map, load_scenario
-    from mnhs_taichi.sim.world import shifted
+    from mnhs_taichi.sim import Simulation
+    from mnhs_taichi.sim.scenario import load_scenario
 
     if args.scenario is None:
         raise BadInput("--metrics needs --scenario")
@@ -361,7 +361,8 @@ def prepare_scenario(args, argv: list[str]):
         raise BadInput(f"--seed must be an integer >= 0, got {args.seed}")
     scenario = load_scenario(args.scenario)
     problem = Problem.build(load_map(scenario.map_path(MAPS)), scenario.robot.radius, scenario.start, scenario.goal)
-    check_on_map(shifted(scenario, scenario.seed if args.seed is None else args.seed), problem.shape)
+    # The run itself, not started: it checks the scenario against its map and tick (for this seed's traffic).
+    simulation = Simulation(scenario, replanner=args.replan, seed=args.seed, problem=problem)
     if not problem.reachable:
         raise BadInput(f"{args.scenario}: start and goal are not connected on the map (robot radius "
                        f"{scenario.robot.radius:g})")
@@ -371,14 +372,14 @@ def prepare_scenario(args, argv: list[str]):
         check_target("--png", args.png, (".png",), "a picture")
     out = check_target("--out", args.out or default_recording(scenario.name, "" if args.replan == "warm" else args.replan),
                        (".rrd",), "a recording")
-    return scenario, problem, out, SimRecorder(out, context={"replan": args.replan})
+    return simulation, out, SimRecorder(out, context={"replan": args.replan})
 
 
-def run_scenario(args, scenario, problem, out, recorder, interrupted: list) -> int:
+def run_scenario(args, simulation, out, recorder, interrupted: list) -> int:
     """Drive the scenario into the recording, write the metrics, say how it went."""
     try:
         import mnhs_taichi
-        from mnhs_taichi.sim import Simulation, static_optimum
+        from mnhs_taichi.sim import static_optimum
 
         if interrupted:
             raise KeyboardInterrupt
@@ -387,8 +388,8 @@ def run_scenario(args, scenario, problem, out, recorder, interrupted: list) -> i
         from mnhs_taichi.output.progress import SimProgress
 
         progress = SimProgress(enabled=not args.quiet and sys.stderr.isatty())
-        simulation = Simulation(scenario, replanner=args.replan, seed=args.seed, observer=Observers(recorder, progress),
-                                problem=problem, lower_bound=static_optimum(problem))
+        simulation.observer = Observers(recorder, progress)
+        simulation.lower_bound = static_optimum(simulation.problem)
         try:
             result = simulation.run(should_stop=lambda: bool(interrupted))
         finally:
@@ -404,7 +405,7 @@ def run_scenario(args, scenario, problem, out, recorder, interrupted: list) -> i
     if args.png is not None:
         from mnhs_taichi.output.picture import sim_picture, write_png
 
-        write_png(args.png, sim_picture(problem, result.scenario, result.trajectory))
+        write_png(args.png, sim_picture(simulation.problem, result.scenario, result.trajectory))
     if not args.quiet:
         from mnhs_taichi.output.summary import sim_summary
 

@@ -64,7 +64,7 @@ def sim_summary(result, metrics: dict, out, metrics_path=None) -> str:
             f"{'-' if bound is None else f'{bound:.2f}'} s), {metrics['collisions']} collisions, {metrics['replans']} "
             f"re-plans ({metrics['replans_found']} found a path), latency median {latency['median']} ms, "
             f"p95 {latency['p95']} ms"
-            + (f", {metrics['real_time_factor']:g}x real time" if metrics["real_time_factor"] else "")
+            + (f", {metrics['real_time_factor']:.1f}x real time" if metrics["real_time_factor"] else "")
             + ("" if result.checked_until is None else f"\ninterrupted at {result.trajectory[-1, 0]:g} s of simulated "
                f"time; the collision check covered the run up to {result.checked_until:g} s")
             + f"\nrecording: {out}" + (f"\nmetrics: {metrics_path}" if metrics_path else ""))
