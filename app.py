@@ -169,10 +169,10 @@ def prepare(args):
 
 
 def exact_endpoints(args, grid_map, config):
-    """The map, or for the fused planner with metre endpoints, the problem between those very points
-    (checked as their cells are; the exact and grid planners plan between cell centres)."""
+    """The map, or with metre endpoints, the problem between those very points (checked as their
+    cells are; the exact and grid planners search between the cells' centres and join them)."""
     points = {name: getattr(args, f"{name}_px", None) for name in ("start", "goal")}
-    if config.planner != "ea" or all(p is None for p in points.values()):
+    if all(p is None for p in points.values()):
         return grid_map
     from mnhs_taichi import Problem
 

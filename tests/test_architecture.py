@@ -69,3 +69,13 @@ def test_no_module_of_the_package_is_over_about_300_lines():
              for path in [*PACKAGE.rglob("*.py"), *(PROJECT / "kernels").glob("*.py")]}
     assert len(sizes) > 40
     assert {name: n for name, n in sizes.items() if n > LARGEST} == {}
+
+
+def test_every_sub_package_is_installed():
+    import tomllib
+
+    listed = set(tomllib.loads((PROJECT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    on_disk = {".".join(init.parent.relative_to(PROJECT).parts) for root in ("mnhs_taichi", "kernels")
+               for init in (PROJECT / root).rglob("__init__.py")}
+    assert on_disk and on_disk <= listed   # a sub-package missing from the list would be left out of a wheel
+    assert {"mnhs_taichi.examples", "mnhs_taichi.examples.scenarios"} <= listed

@@ -103,3 +103,40 @@ def test_the_example_maps_load_from_any_folder(tmp_path, monkeypatch):
     assert example("lab").suffix == ".yaml" and example("maze").parent == PROJECT / "maps"
     with pytest.raises(MapError, match="no such example map"):
         example("atlantis")
+
+
+@pytest.mark.parametrize("planner", ["exact", "mnhs"])
+def test_the_exact_and_grid_planners_keep_metre_endpoints(tmp_path, planner):
+    out = tmp_path / "path.csv"
+    done = run_app("--map", "maps/lab.yaml", "--start-m", "-4.49,2.99", "--goal-m", "4.43,-2.91",
+                   "--radius-m", "0.15", "--planner", planner, "--path-out", out, "--out", tmp_path / "run.rrd")
+    assert done.returncode == 0, done.stderr
+    assert "joined to the endpoints off them" in done.stdout
+    rows = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert rows[0, 2:].tolist() == [-4.49, 2.99] and rows[-1, 2:].tolist() == [4.43, -2.91]
+    # The cells' centres are the second and the last but one points: the joins lie inside those cells.
+    assert np.array_equal(rows[1, :2], np.floor(rows[0, :2]) + 0.5)
+    assert np.array_equal(rows[-2, :2], np.floor(rows[-1, :2]) + 0.5)
+
+
+@pytest.mark.slow
+def test_the_example_maps_are_installed_with_the_package(tmp_path):
+    import subprocess
+    import sys
+    import zipfile
+
+    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", tmp_path / "wheel", PROJECT],
+                           capture_output=True, text=True, timeout=600)
+    assert built.returncode == 0, built.stderr
+    site = tmp_path / "site"
+    zipfile.ZipFile(next((tmp_path / "wheel").glob("*.whl"))).extractall(site)
+    probe = ("import sys; sys.path.insert(0, sys.argv[1]); import mnhs_taichi\n"
+             "from mnhs_taichi.sim.scenario import load_scenario\n"
+             "print(mnhs_taichi.__file__); print(mnhs_taichi.example('maze'));"
+             "print(mnhs_taichi.load_map(mnhs_taichi.example('lab')).free.shape); print(load_scenario('door.toml').map)")
+    shown = subprocess.run([sys.executable, "-c", probe, site], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert shown.returncode == 0, shown.stderr
+    package, maze, shape, door_map = shown.stdout.split("\n")[:4]
+    assert package == str(site / "mnhs_taichi" / "__init__.py")
+    assert maze == str(site / "mnhs_taichi" / "examples" / "maze.png")
+    assert shape == "(200, 240)" and door_map == "far_gap.png"

@@ -37,6 +37,21 @@ class SearchPlanner:
         """``(path px, expanded, note)`` of one search; raises SearchInterrupted."""
         raise NotImplementedError
 
+    def _joined(self, path: np.ndarray) -> tuple[np.ndarray, str | None]:
+        """``path`` (between the start and goal cells' centres) from the problem's own ``source`` and
+        to its ``target`` where those lie off the centres (a robot's position, a point in metres):
+        each joined by a segment inside its own cell, checked with the rest by ``accepts``."""
+        if len(path) == 0:
+            return path, None
+        ends = [(self.problem.source, path[0]), (self.problem.target, path[-1])]
+        if all(np.array_equal(point, end) for point, end in ends):
+            return path, None
+        head = [self.problem.source] if not np.array_equal(*ends[0]) else []
+        tail = [self.problem.target] if not np.array_equal(*ends[1]) else []
+        return (np.concatenate([np.reshape(head, (-1, 2)), path, np.reshape(tail, (-1, 2))]),
+                f"the {self.config.planner} planner searched between cell centres; its path is joined to the "
+                "endpoints off them")
+
     def run(self, should_stop=None) -> PlanResult:
         """Search once; ``should_stop`` is polled during the search (status INTERRUPTED)."""
         config, observer = self.config, self.observer
@@ -50,6 +65,8 @@ class SearchPlanner:
             try:
                 path, expanded, note = self._search(should_stop)
                 notes.extend([note] if note else [])
+                path, joined = self._joined(path)
+                notes.extend([joined] if joined else [])
             except SearchInterrupted:
                 status = PlanStatus.INTERRUPTED
             notify(observer, "on_stage", "search", False)

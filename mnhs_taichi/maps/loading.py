@@ -8,6 +8,7 @@ Moving AI ``.map`` files are parsed by ``movingai.py``, ROS maps' YAML by ``rosm
 """
 
 from dataclasses import dataclass
+import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +18,18 @@ from mnhs_taichi.maps.movingai import parse_map
 from mnhs_taichi.stdio import silenced_stderr
 
 UNKNOWN_POLICIES = ("blocked", "free")
-MAPS = Path(__file__).resolve().parents[2] / "maps"   # the project's example maps
+
+
+def _shipped_maps() -> Path:
+    """The folder of the example maps: installed as the package data ``mnhs_taichi.examples`` (a wheel
+    or an editable install, see pyproject.toml), else the clone's ``maps/`` beside the package."""
+    spec = importlib.util.find_spec("mnhs_taichi.examples")
+    if spec is not None and spec.submodule_search_locations:
+        return Path(next(iter(spec.submodule_search_locations)))
+    return Path(__file__).resolve().parents[2] / "maps"
+
+
+MAPS = _shipped_maps()   # the project's example maps
 MAX_CELLS = 50_000_000   # about 7000 x 7000: the grids of one run then fit in a few GB
 FREE_LEVEL = 206   # gray >= 206 is free: map_server's default free_thresh 0.196 (ROS's unknown grey is 205)
 

@@ -12,9 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mnhs_taichi.output.files import write_atomic
-from mnhs_taichi.maps import GridMap, load_map
-
-MAPS = Path(__file__).resolve().parents[2] / "maps"
+from mnhs_taichi.maps import MAPS, GridMap, load_map
 
 
 @dataclass(frozen=True)
