@@ -415,6 +415,9 @@ def run_scenario(args, simulation, out, recorder, interrupted: list) -> int:
     return EXIT_FOUND if result.reached and not result.contacts else EXIT_NO_PATH
 
 
+STOPPING = "app.py: stopping; Ctrl-C again to quit at once, without a recording\n"
+
+
 def main(argv=None) -> int:
     # Before anything is imported, a first Ctrl-C only raises a flag, polled between the stages: an
     # exception raised inside an import or Taichi's start-up can be swallowed there (Python ignores
@@ -424,6 +427,9 @@ def main(argv=None) -> int:
     def on_interrupt(signum, frame):
         interrupted.append(signum)
         signal.signal(signal.SIGINT, signal.default_int_handler)
+        # Straight to the file descriptor: the handler may run inside a print to sys.stderr, and
+        # a buffered stream refuses a write from within its own write.
+        os.write(2, ("\n" if sys.stderr.isatty() else "").encode() + STOPPING.encode())
 
     previous = signal.signal(signal.SIGINT, on_interrupt)
     try:

@@ -6,6 +6,7 @@ Cells outside the map count as obstacles; a box test (Liang-Barsky) against ever
 """
 
 import numpy as np
+from references import axis_interval
 
 EPS = 1e-3
 
@@ -29,15 +30,8 @@ def _meets(a: np.ndarray, b: np.ndarray, boxes: np.ndarray) -> np.ndarray:
         t_lo = np.zeros((pa.shape[0], len(boxes)))
         t_hi = np.ones((pa.shape[0], len(boxes)))
         for axis in (0, 1):
-            lo, hi = boxes[None, :, axis], boxes[None, :, axis + 2]
-            p, q = pa[..., axis], d[..., axis]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t1 = (lo - p) / q
-                t2 = (hi - p) / q
-            flat = q == 0
-            inside = (lo <= p) & (p <= hi)
-            t_lo = np.where(flat, np.where(inside, t_lo, 2.0), np.maximum(t_lo, np.minimum(t1, t2)))
-            t_hi = np.where(flat, np.where(inside, t_hi, -1.0), np.minimum(t_hi, np.maximum(t1, t2)))
+            low, high = axis_interval(pa[..., axis], d[..., axis], boxes[None, :, axis], boxes[None, :, axis + 2])
+            t_lo, t_hi = np.maximum(t_lo, low), np.minimum(t_hi, high)
         out[start:start + 256] = (t_lo <= t_hi).any(axis=1)
     return out
 

@@ -23,6 +23,16 @@ def movingai() -> Path:
     return MOVINGAI
 
 
+@pytest.fixture
+def block_map(tmp_path) -> Path:
+    """``tmp_path / "block.png"``: the command-line tests' quick map (``cli.block_image``)."""
+    import cv2
+    from cli import block_image
+
+    cv2.imwrite(str(tmp_path / "block.png"), block_image())
+    return tmp_path / "block.png"
+
+
 def exact_optimum(map_name: str, scen_index: int) -> dict:
     """The row of ``exact_optima.json`` (the independent exact any-angle optima under SPEC's corner
     rule) for a Moving AI problem: start, goal, octile and exact lengths."""

@@ -51,3 +51,33 @@ def octile_dijkstra(free: np.ndarray, start, goal) -> float:
     moves = [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy]
     return grid_dijkstra(free, start, goal, moves,
                          lambda x, y, dx, dy: not (dx and dy) or (free[y, x + dx] and free[y + dy, x]))
+
+
+def random_graphs(rng, count: int, n: int, blocked: float, directed: bool = False, stretch: float = 1.0):
+    """``count`` dense graphs on ``n`` random points of a 100 x 100 square, ``(weights (count, n, n),
+    points (count, n, 2))``: an edge weighs its Euclidean length, a third of them times a factor up to
+    ``stretch`` (never less: the Euclidean heuristic stays admissible), a fraction ``blocked`` cut
+    (inf); symmetric unless ``directed``."""
+    points = rng.uniform(0, 100, (count, n, 2))
+    weights = np.hypot(*(points[:, :, None] - points[:, None]).transpose(3, 0, 1, 2))
+    weights = weights * np.where(rng.random((count, n, n)) < 1 / 3, rng.uniform(1, stretch, (count, n, n)), 1.0)
+    cut = rng.random((count, n, n)) < blocked
+    if not directed:
+        weights, cut = np.minimum(weights, weights.transpose(0, 2, 1)), cut | cut.transpose(0, 2, 1)
+    weights[cut] = np.inf
+    weights[:, np.arange(n), np.arange(n)] = 0.0
+    return weights, points
+
+
+def axis_interval(a, d, lo, hi):
+    """Liang-Barsky on one axis: the t range ``(t_lo, t_hi)`` where ``a + t d`` lies in [lo, hi],
+    empty when t_lo > t_hi. Elementwise on numpy arrays (floats) and on Python numbers (Fractions:
+    exact), the one box test of the float eps band (band.py) and the rational sight reference
+    (test_exact.py)."""
+    flat = d == 0
+    safe = np.where(flat, 1, d)
+    t1, t2 = (lo - a) / safe, (hi - a) / safe
+    inside = (lo <= a) & (hi >= a)
+    t_lo = np.where(flat, np.where(inside, -math.inf, math.inf), np.minimum(t1, t2))
+    t_hi = np.where(flat, np.where(inside, math.inf, -math.inf), np.maximum(t1, t2))
+    return t_lo, t_hi

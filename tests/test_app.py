@@ -3,12 +3,11 @@
 import signal
 import subprocess
 import sys
-import time
 
 import cv2
 import numpy as np
 import pytest
-from cli import APP, block_image, run_app
+from cli import block_image, run_app, start_app, wait_until
 from conftest import PROJECT
 from rrd import blueprint_views, component, read_recording, scalars
 
@@ -188,12 +187,9 @@ def test_one_config_problem_line_lists_every_problem(bad_files):
 @pytest.mark.slow
 def test_ctrl_c_stops_after_the_generation_and_keeps_a_valid_recording(tmp_path):
     out = tmp_path / "stopped.rrd"
-    process = subprocess.Popen([sys.executable, str(APP), "--map", "maze.png", "--generations", "5000",
-                                "--out", str(out)], cwd=PROJECT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True)
-    deadline = time.time() + 120
-    while time.time() < deadline and not any(p.stat().st_size > 200_000 for p in tmp_path.glob(".stopped.rrd.*.tmp")):
-        time.sleep(0.2)
+    process = start_app("--map", "maze.png", "--generations", "5000", "--out", out)
+    wait_until(lambda: any(p.stat().st_size > 200_000 for p in tmp_path.glob(".stopped.rrd.*.tmp")),
+               "generations in the temporary recording")
     process.send_signal(signal.SIGINT)
     stdout, stderr = process.communicate(timeout=120)
     assert process.returncode == 130, stderr

@@ -11,6 +11,7 @@ import pytest
 from cli import block_image, run_app
 from conftest import MOVINGAI, random_grid
 from rrd import blueprint_views, read_recording
+from references import axis_interval
 
 from mnhs_taichi import PlannerConfig, PlanStatus, plan
 from mnhs_taichi.exact import CornerGraph
@@ -19,14 +20,6 @@ from mnhs_taichi.maps.movingai import parse_map
 from mnhs_taichi.oracles.rectangles import any_angle_optimum
 
 EXACT = PlannerConfig(planner="exact")
-
-
-def _inside_interval(a, d, lo, hi):
-    """Liang-Barsky on one axis: the t range where a + t d lies in [lo, hi] (None: empty)."""
-    if d == 0:
-        return (Fraction(0), Fraction(1)) if lo <= a <= hi else None
-    t1, t2 = (lo - a) / d, (hi - a) / d
-    return min(t1, t2), max(t1, t2)
 
 
 def reference_free(free: np.ndarray, a, b) -> bool:
@@ -43,9 +36,7 @@ def reference_free(free: np.ndarray, a, b) -> bool:
 
     for r, c in zip(*np.nonzero(blocked)):
         x0, y0 = c - 1, r - 1
-        ix, iy = _inside_interval(ax, dx, x0, x0 + 1), _inside_interval(ay, dy, y0, y0 + 1)
-        if ix is None or iy is None:
-            continue
+        ix, iy = (tuple(t.item() for t in axis_interval(p, d, lo, lo + 1)) for p, d, lo in ((ax, dx, x0), (ay, dy, y0)))
         t0, t1 = max(ix[0], iy[0], 0), min(ix[1], iy[1], 1)
         if t1 > t0:
             x, y = at((t0 + t1) / 2)

@@ -94,8 +94,7 @@ def test_a_non_finite_phase_says_so(corridor):
     assert "obstacles[0].phase: must be a finite number" in one_line(run_app("--scenario", path))
 
 
-def test_a_path_file_in_a_folder_that_cannot_be_written_is_bad_input_before_planning(tmp_path):
-    cv2.imwrite(str(tmp_path / "block.png"), block_image())
+def test_a_path_file_in_a_folder_that_cannot_be_written_is_bad_input_before_planning(block_map, tmp_path):
     message = one_line(run_app("--map", tmp_path / "block.png", "--path-out", "/sys/path.json",
                                "--out", tmp_path / "run.rrd"))
     assert "--path-out /sys/path.json: cannot write in /sys" in message
@@ -124,8 +123,7 @@ def test_speed_in_metres_is_reported_in_metres():
     assert message.startswith("app.py: error: --speed-m must be a number of m/s")
 
 
-def test_a_closed_pipe_ends_the_command_quietly(tmp_path):
-    cv2.imwrite(str(tmp_path / "block.png"), block_image())
+def test_a_closed_pipe_ends_the_command_quietly(block_map, tmp_path):
     run = subprocess.Popen([sys.executable, str(APP), "--map", str(tmp_path / "block.png"), "--generations", "2",
                             "--population", "8", "--out", str(tmp_path / "run.rrd")],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ, "PYTHONWARNINGS": "ignore"})
@@ -134,8 +132,7 @@ def test_a_closed_pipe_ends_the_command_quietly(tmp_path):
     assert run.returncode == 141 and stderr == ""
 
 
-def test_output_files_follow_the_umask(tmp_path):
-    cv2.imwrite(str(tmp_path / "block.png"), block_image())
+def test_output_files_follow_the_umask(block_map, tmp_path):
     done = subprocess.run([sys.executable, str(APP), "--map", str(tmp_path / "block.png"), "--generations", "2",
                            "--population", "8", "--out", str(tmp_path / "run.rrd"), "--path-out",
                            str(tmp_path / "path.json"), "--quiet"], capture_output=True, text=True, timeout=240,

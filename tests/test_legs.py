@@ -8,6 +8,7 @@ from itertools import pairwise
 import numpy as np
 import pytest
 from conftest import MOVINGAI, exact_optimum
+from references import random_graphs
 
 from mnhs_taichi import PlannerConfig, load_map, plan
 from mnhs_taichi.config import make_rng
@@ -17,15 +18,6 @@ from mnhs_taichi.engine.legs import LEG, Corners, Legs, leg_cuts
 from mnhs_taichi.search.mnhs import mnhs_graph
 from mnhs_taichi.search.batch import gaps, mnhs_batch
 from mnhs_taichi.engine.planner import Planner
-
-
-def random_graphs(rng, count, n, blocked):
-    points = rng.uniform(0, 100, (count, n, 2))
-    weights = np.hypot(*(points[:, :, None] - points[:, None]).transpose(3, 0, 1, 2))
-    cut = rng.random((count, n, n)) < blocked
-    weights[cut | cut.transpose(0, 2, 1)] = np.inf
-    weights[:, np.arange(n), np.arange(n)] = 0.0
-    return weights, points
 
 
 @pytest.mark.parametrize("alpha", [1, 2, 3])

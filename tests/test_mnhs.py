@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 from conftest import movingai_tolerance, random_grid
-from references import dijkstra, grid_dijkstra, octile_dijkstra
+from references import dijkstra, grid_dijkstra, octile_dijkstra, random_graphs
 
 from mnhs_taichi.demos import figure1
 from mnhs_taichi.maps import load_map
@@ -14,16 +14,9 @@ from mnhs_taichi.maps.movingai import read_scenarios
 
 
 def random_graph(rng, directed=False):
-    """Points in a square; edges weighted at least their Euclidean length (admissible heuristic)."""
-    n = int(rng.integers(2, 16))
-    coords = rng.uniform(0, 100, (n, 2))
-    euclid = np.hypot(*(coords[:, None] - coords[None]).transpose(2, 0, 1))
-    weights = euclid * rng.choice([1.0, 1.0, rng.uniform(1, 3)], size=(n, n))
-    adj = np.where(rng.random((n, n)) < rng.uniform(0.1, 0.7), weights, np.inf)
-    if not directed:
-        adj = np.minimum(adj, adj.T)
-    np.fill_diagonal(adj, 0.0)
-    return adj, coords
+    """One graph of 2 to 15 points, some edges stretched up to 3 x their length."""
+    weights, points = random_graphs(rng, 1, int(rng.integers(2, 16)), rng.uniform(0.1, 0.7), directed, stretch=3.0)
+    return weights[0], points[0]
 
 
 def path_cost(adj, path) -> float:

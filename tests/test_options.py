@@ -112,3 +112,16 @@ def test_a_failed_atomic_write_leaves_nothing_behind(tmp_path):
     with pytest.raises(OSError):
         write_atomic(tmp_path / "target", "text")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["target"]
+
+
+def test_speed_in_metres_per_second_is_the_replay_s_speed(tmp_path):
+    from rrd import component, read_recording
+
+    out = tmp_path / "lab.rrd"
+    done = run_app("--map", "maps/lab.yaml", "--start-m", "-4.5,3.0", "--goal-m", "4.5,-3.0", "--speed-m", 2.0,
+                   "--population", 20, "--generations", 5, "--out", out, "--quiet")
+    assert done.returncode == 0, done.stderr
+    final = np.asarray(component(out, "/map/final/path", "LineStrips2D:strips")[0][0], dtype=np.float64)
+    arrival = read_recording(out)["/map/robot"]["timelines"]["sim_time"][-1] * 1e-9
+    assert arrival == pytest.approx(path_length(final) * 0.05 / 2.0, abs=1e-6)   # metres / (m/s); lab.yaml: 0.05 m/px
+    assert load_map("maps/lab.yaml").resolution == 0.05

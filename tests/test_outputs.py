@@ -31,8 +31,7 @@ def test_to_png_draws_the_path_from_start_to_goal(tmp_path, taichi_cpu):
     assert (np.abs(image.astype(int) - RED).sum(axis=2) < 60).sum() > 300   # a line, not a dot
 
 
-def test_png_for_a_plan_and_a_scenario_and_a_bad_target(tmp_path):
-    cv2.imwrite(str(tmp_path / "block.png"), block_image())
+def test_png_for_a_plan_and_a_scenario_and_a_bad_target(block_map, tmp_path):
     done = run_app("--map", tmp_path / "block.png", "--generations", 2, "--population", 8, "--png", tmp_path / "a.png",
                    "--out", tmp_path / "a.rrd", "--quiet")
     assert done.returncode == 0 and cv2.imread(str(tmp_path / "a.png")) is not None
@@ -68,8 +67,7 @@ def test_headings_of_a_polyline():
     assert headings(np.array([[3.0, 4.0]])).tolist() == [0.0]
 
 
-def test_default_recordings_go_to_the_current_folder_by_planner(tmp_path):
-    cv2.imwrite(str(tmp_path / "block.png"), block_image())
+def test_default_recordings_go_to_the_current_folder_by_planner(block_map, tmp_path):
     for planner in ("ea", "exact"):
         done = run_app("--map", "block.png", "--planner", planner, "--generations", 2, "--population", 8, "--quiet",
                        cwd=tmp_path)

@@ -13,9 +13,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-import cv2
 import pytest
-from cli import block_image
 from conftest import PROJECT
 
 optuna = pytest.importorskip("optuna", reason="the study extra: pip install -e '.[study,postgres]'")
@@ -59,8 +57,7 @@ def database():
         shutil.rmtree(folder, ignore_errors=True)
 
 
-def test_two_commands_started_at_once_on_a_fresh_database_lose_repeat_and_strand_no_trial(tmp_path, database):
-    cv2.imwrite(str(tmp_path / "block.png"), block_image())
+def test_two_commands_started_at_once_on_a_fresh_database_lose_repeat_and_strand_no_trial(block_map, tmp_path, database):
     env = {**os.environ, "PYTHONWARNINGS": "ignore", "PYTHONPATH": str(PROJECT)}
     commands = [[sys.executable, "-m", "mnhs_taichi.study", "--maps", "block.png", "--seeds", "2", "--trials", "6",
                  "--storage", url, "--name", "pg", "--out", f"out{k}", "--quiet"]

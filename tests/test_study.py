@@ -7,13 +7,13 @@ independent reference: the rectangle oracle.
 """
 
 import csv
+import json
 import os
 import subprocess
 import sys
 
-import cv2
 import pytest
-from cli import block_image
+from cli import block_image, wait_until
 from conftest import PROJECT
 
 pytest.importorskip("optuna", reason="the study extra: pip install -e '.[study]'")
@@ -28,13 +28,6 @@ def study(tmp_path, *args, timeout=600) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "mnhs_taichi.study", *map(str, args)], check=False,
                           cwd=tmp_path,
                           capture_output=True, text=True, timeout=timeout, env=env)
-
-
-@pytest.fixture
-def block_map(tmp_path):
-    path = tmp_path / "block.png"
-    cv2.imwrite(str(path), block_image())
-    return path
 
 
 def table(path) -> list[dict]:
@@ -208,7 +201,6 @@ def test_the_same_seed_with_one_worker_gives_the_same_trials(tmp_path, block_map
 @pytest.mark.slow
 def test_ctrl_c_keeps_the_finished_trials_and_the_same_command_resumes(tmp_path, block_map):
     import signal
-    import time
 
     import optuna
 
@@ -224,11 +216,8 @@ def test_ctrl_c_keeps_the_finished_trials_and_the_same_command_resumes(tmp_path,
 
     process = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True)
-    deadline = time.monotonic() + 300
-    while time.monotonic() < deadline:   # wait until the first trial has finished
-        time.sleep(0.5)
-        if log.exists() and any(t.state == optuna.trial.TrialState.COMPLETE for t in trials()):
-            break
+    wait_until(lambda: log.exists() and any(t.state == optuna.trial.TrialState.COMPLETE for t in trials()),
+               "the first finished trial", timeout=300, every=0.5)
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 130, stderr
@@ -243,3 +232,19 @@ def test_ctrl_c_keeps_the_finished_trials_and_the_same_command_resumes(tmp_path,
     assert sorted(r["trial"] for r in table(tmp_path / "studies" / "cut" / "trials.csv")) == \
         sorted(str(t.number) for t in trials() if t.state == optuna.trial.TrialState.COMPLETE)
     assert len(table(tmp_path / "studies" / "cut" / "trials.csv")) == more
+
+
+def test_a_study_on_an_sqlite_url(tmp_path, block_map):
+    import sqlite3
+
+    database = tmp_path / "lite.db"
+    done = study(tmp_path, "--maps", block_map, "--seeds", 2, "--trials", 3, "--storage", f"sqlite:///{database}",
+                 "--name", "lite", "--quiet")
+    assert done.returncode == 0, done.stderr
+    with sqlite3.connect(database) as db:   # read with SQL, not through Optuna
+        states = db.execute("SELECT t.state FROM trials t JOIN studies s ON s.study_id = t.study_id "
+                            "WHERE s.study_name = 'lite'").fetchall()
+        runs = db.execute("SELECT value_json FROM trial_user_attributes WHERE key = 'runs'").fetchall()
+    assert [s for (s,) in states] == ["COMPLETE"] * 3
+    assert [len(json.loads(v)) for (v,) in runs] == [2, 2, 2]   # one run per seed
+    assert trial_numbers(tmp_path / "studies" / "lite") == [0, 1, 2]

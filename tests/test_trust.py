@@ -5,29 +5,16 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import cv2
 import numpy as np
 import pytest
-from cli import APP, block_image, run_app
+from cli import block_image, run_app, start_app, start_on_a_terminal, wait_until
 from conftest import PROJECT
 from rrd import read_recording
 
 from mnhs_taichi import PlannerConfig, PlanStatus, plan
 from mnhs_taichi.runtime import is_software
-
-
-def start_app(*args) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, str(APP), *map(str, args)], cwd=PROJECT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"})
-
-
-def wait_for_temp(folder, name: str, timeout: float = 120.0) -> None:
-    """Until the run's own temporary recording exists (the planner is about to start)."""
-    deadline = time.time() + timeout
-    while time.time() < deadline and not list(folder.glob(f".{name}.*.tmp")):
-        time.sleep(0.02)
 
 
 @pytest.fixture(scope="module")
@@ -58,50 +45,54 @@ def test_two_runs_on_one_out_leave_one_complete_recording(maps, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["same.rrd"]
 
 
-def test_ctrl_c_at_start_up_exits_130_in_one_line(tmp_path):
-    # 0.3 s: inside the package's imports, past Python's own start-up (its first ~50 ms, before
-    # app.py runs, are the interpreter's, whatever a script does).
-    out = tmp_path / "never-written.rrd"
-    run = start_app("--map", "maze.png", "--out", out)
-    time.sleep(0.3)
+def blocked_on_a_pipe(tmp_path):
+    """``app.py --scenario PIPE`` with the app inside its read of the scenario, a named pipe that
+    stays empty until the test writes it: ``(process, writer fd)``, a state, not a moment. A
+    writer's non-blocking open of a pipe succeeds only once a reader has it open."""
+    import errno
+
+    pipe = tmp_path / "door.toml"
+    os.mkfifo(pipe)
+    run = start_app("--scenario", pipe, "--out", tmp_path / "door.rrd")
+
+    def writer():
+        try:
+            return os.open(pipe, os.O_WRONLY | os.O_NONBLOCK)
+        except OSError as error:
+            assert error.errno == errno.ENXIO and run.poll() is None, run.stderr.read()
+            return None
+
+    return run, wait_until(writer, "the app to open its scenario")
+
+
+def said(run, line: str) -> str:
+    """Reads stderr up to ``line`` (the app's answer to a Ctrl-C)."""
+    got = run.stderr.readline()
+    assert got == line, got
+    return got
+
+
+def test_one_ctrl_c_before_the_run_stops_it_once_the_stage_is_over(tmp_path):
+    run, writer = blocked_on_a_pipe(tmp_path)
     run.send_signal(signal.SIGINT)
+    said(run, "app.py: stopping; Ctrl-C again to quit at once, without a recording\n")
+    os.write(writer, (PROJECT / "maps" / "scenarios" / "door.toml").read_bytes().replace(b'"far_gap.png"',
+                                                                                          f'"{PROJECT / "maps" / "far_gap.png"}"'.encode()))
+    os.close(writer)   # the read ends: the scenario is checked, then the next stage sees the Ctrl-C
     stdout, stderr = run.communicate(timeout=120)
-    assert run.returncode == 130, stderr
-    assert stderr == "app.py: interrupted\n" and stdout == ""
-    assert list(tmp_path.iterdir()) == []   # no recording, no temporary file
+    assert run.returncode == 130 and stderr == "app.py: interrupted\n" and stdout == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["door.toml"]   # no recording, no temporary file
 
 
-def start_on_a_terminal(*args):
-    """``app.py ARGS`` with stderr on a pseudo-terminal, so its progress shows there: ``(process,
-    wait_for)``, where ``wait_for(text)`` reads the terminal until ``text`` appears (a stage marker,
-    not a clock)."""
-    import fcntl
-    import pty
-    import struct
-    import termios
-
-    main, side = pty.openpty()
-    fcntl.ioctl(side, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 120, 0, 0))   # a new pty is 0 columns wide
-    run = subprocess.Popen([sys.executable, str(APP), *map(str, args)], cwd=PROJECT, stdout=subprocess.PIPE,
-                           stderr=side, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"})
-    os.close(side)
-    seen = []
-
-    def wait_for(text: str, timeout: float = 120.0) -> str:
-        import select
-
-        deadline = time.time() + timeout
-        while time.time() < deadline and text not in "".join(seen):
-            ready, _, _ = select.select([main], [], [], 0.1)
-            if ready:
-                try:
-                    seen.append(os.read(main, 4096).decode(errors="replace"))
-                except OSError:
-                    break
-        assert text in "".join(seen), "".join(seen)[-500:]
-        return "".join(seen)
-
-    return run, wait_for
+def test_a_second_ctrl_c_ends_at_once_without_a_traceback(tmp_path):
+    run, writer = blocked_on_a_pipe(tmp_path)
+    run.send_signal(signal.SIGINT)
+    said(run, "app.py: stopping; Ctrl-C again to quit at once, without a recording\n")
+    run.send_signal(signal.SIGINT)   # the app is still inside its read: only a second Ctrl-C ends it
+    stdout, stderr = run.communicate(timeout=120)
+    os.close(writer)
+    assert run.returncode == 130 and stderr == "app.py: interrupted\n" and stdout == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["door.toml"]
 
 
 @pytest.mark.slow
@@ -122,29 +113,14 @@ def test_ctrl_c_during_the_generations_stops_there(maps, tmp_path):
 @pytest.mark.slow
 def test_ctrl_c_stops_the_grid_planner_too(maps, tmp_path):
     out = tmp_path / "grid.rrd"
-    run = start_app("--map", maps / "snake.png", "--planner", "mnhs", "--alpha", 3, "--out", out)
-    wait_for_temp(tmp_path, "grid.rrd")
-    time.sleep(1.5)
+    run, wait_for = start_on_a_terminal("--map", maps / "snake.png", "--planner", "mnhs", "--alpha", 3, "--out", out)
+    wait_for("grid MNHS search")   # the search's spinner: the grid planner runs
     run.send_signal(signal.SIGINT)
-    stdout, stderr = run.communicate(timeout=120)
-    assert run.returncode == 130, stderr
-    assert "result     interrupted" in stdout and "Traceback" not in stderr
+    stdout, _ = run.communicate(timeout=120)
+    shown = wait_for(None)
+    assert run.returncode == 130, shown
+    assert "result     interrupted" in stdout and "app.py: stopping;" in shown and "Traceback" not in shown
     assert read_recording(out)["/map"]["static"]
-
-
-def test_a_second_ctrl_c_ends_at_once_without_a_traceback(maps, tmp_path):
-    out = tmp_path / "twice.rrd"
-    run = start_app("--map", maps / "snake.png", "--out", out)
-    wait_for_temp(tmp_path, "twice.rrd")
-    time.sleep(1.0)
-    run.send_signal(signal.SIGINT)
-    time.sleep(0.05)
-    run.send_signal(signal.SIGINT)
-    stdout, stderr = run.communicate(timeout=120)
-    assert run.returncode == 130
-    assert "Traceback" not in stderr and stderr.count("\n") <= 1
-    assert not out.exists() or read_recording(out)["/map"]["static"]
-    assert list(tmp_path.glob(".twice.rrd.*.tmp")) == []
 
 
 def test_a_walled_off_goal_is_answered_from_connectivity(maps, tmp_path):
