@@ -1,7 +1,6 @@
 """Long routes (issue 12): MNHS on a batch of graphs against the one-graph search, the leg-wise EA's
 cuts, its work per generation, its corners, and the default planner holding a maze route in legs."""
 
-import json
 import math
 from itertools import pairwise
 
@@ -97,8 +96,7 @@ def test_the_work_per_generation_grows_with_the_route_not_with_beta_squared(turn
 
 def test_the_best_route_of_the_leg_wise_ea_never_gets_longer(taichi_cpu):
     m = load_map(MOVINGAI / "maze512-4-0.map")
-    row = next(r for r in json.loads((MOVINGAI / "exact_optima.json").read_text())
-               if r["map"] == "maze512-4-0.map" and r["scen_index"] == 195)
+    row = exact_optimum("maze512-4-0.map", 195)
     result = plan(m, tuple(row["start"]), tuple(row["goal"]), PlannerConfig(refine=False), seed=1)
     best = [record.best for record in result.history]
     assert len(best) == 20    # a fifth of the paper's 100 generations
@@ -132,8 +130,7 @@ def test_every_corner_the_ea_snaps_to_is_a_convex_corner_nearest_to_the_point():
 
 def test_a_maze_route_longer_than_beta_max_is_held_by_the_ea_in_legs_never_a_fallback(taichi_cpu):
     m = load_map(MOVINGAI / "maze512-4-0.map")
-    row = next(r for r in json.loads((MOVINGAI / "exact_optima.json").read_text())
-               if r["map"] == "maze512-4-0.map" and r["scen_index"] == 584)
+    row = exact_optimum("maze512-4-0.map", 584)
     result = plan(m, tuple(row["start"]), tuple(row["goal"]), seed=0)
     assert result.feasible and validate_path(m.free, result.path)
     assert result.beta > PlannerConfig().beta_max     # the route needs more than one graph holds
@@ -146,8 +143,7 @@ def test_a_maze_route_longer_than_beta_max_is_held_by_the_ea_in_legs_never_a_fal
 
 def test_suggest_needs_one_graph_per_individual(taichi_cpu):
     m = load_map(MOVINGAI / "maze512-4-0.map")
-    row = next(r for r in json.loads((MOVINGAI / "exact_optima.json").read_text())
-               if r["map"] == "maze512-4-0.map" and r["scen_index"] == 389)
+    row = exact_optimum("maze512-4-0.map", 389)
     planner = Planner(m, tuple(row["start"]), tuple(row["goal"]))
     planner.step()
     with pytest.raises(RuntimeError, match="leg by leg"):
