@@ -134,12 +134,14 @@ def _box_gap(x: ti.f64, y: ti.f64, x0: ti.f64, y0: ti.f64, x1: ti.f64, y1: ti.f6
 @ti.kernel
 def _kernel_expand(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.types.ndarray(dtype=ti.f32, ndim=2),
                    nodes: ti.types.ndarray(dtype=ti.i64, ndim=2), tiles: ti.types.ndarray(dtype=ti.i64, ndim=2),
-                   state: ti.types.ndarray(dtype=ti.f64, ndim=2), batch: ti.types.ndarray(dtype=ti.i64, ndim=2),
+                   state: ti.types.ndarray(dtype=ti.f64, ndim=2), tile_h: ti.types.ndarray(dtype=ti.f64, ndim=1),
+                   batch: ti.types.ndarray(dtype=ti.i64, ndim=2),
                    hits: ti.types.ndarray(dtype=ti.i64, ndim=2), steps: ti.types.ndarray(dtype=ti.f64, ndim=1),
                    gx: ti.i64, gy: ti.i64, bound: ti.f64):
     # nodes[c] = (x, y, sx, sy): doubled position and the direction to its obstacle cell ((0, 0) for
     # the start and goal), grouped by tile; tiles[t] = (x0, y0, x1, y1, first, split, mixed, end):
-    # the bounding box of the tile's nodes and their index ranges (see below); state[c] = (h, g);
+    # the bounding box of the tile's nodes and their index ranges (see below); state[c] = (h, g),
+    # tile_h[t] the least h of the tile's nodes;
     # batch[k] = (node, ax, ay): the nodes to expand and their arrival directions. Hit m is (k, c) =
     # hits[m + 1] at distance steps[m]; hits[0, 0] counts them, kept or not.
     n_tiles = tiles.shape[0]
@@ -159,8 +161,8 @@ def _kernel_expand(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.ty
         x1 = ti.cast(tiles[t, 2], ti.f64)
         y1 = ti.cast(tiles[t, 3], ti.f64)
         # Can any node of the tile lie on a path under the bound? (A lower bound, rounded down.)
-        reach = 0.5 * (_box_gap(ti.cast(vx, ti.f64), ti.cast(vy, ti.f64), x0, y0, x1, y1)
-                       + _box_gap(ti.cast(gx, ti.f64), ti.cast(gy, ti.f64), x0, y0, x1, y1))
+        reach = 0.5 * _box_gap(ti.cast(vx, ti.f64), ti.cast(vy, ti.f64), x0, y0, x1, y1) + ti.max(
+            0.5 * _box_gap(ti.cast(gx, ti.f64), ti.cast(gy, ti.f64), x0, y0, x1, y1), tile_h[t])
         # Is any of the tile on the side the path turns to? (The cross product is linear: its
         # largest value over the box is at a box corner.)
         turn = ti.cast(1, ti.i64)
@@ -236,14 +238,14 @@ def tiles(points: np.ndarray, quadrant: np.ndarray, size: int = 32) -> tuple[np.
     return order, np.ascontiguousarray(boxes, dtype=np.int64)
 
 
-def expand(grid, clearance, nodes, tiles, state, batch, hits, steps, goal, bound: float):
+def expand(grid, clearance, nodes, tiles, state, tile_h, batch, hits, steps, goal, bound: float):
     """Expand the nodes of ``batch`` (K, 3) = (node, arrival x, arrival y) at once: for each, the nodes
     ``c`` it sees that are tangent at c, taut at the node for its arrival and improve ``g``
     (``state[:, 1]``) under ``bound``, with the heuristic ``state[:, 0]`` toward the doubled point
-    ``goal``. ``nodes`` grouped by :func:`tiles`; ``hits`` (K N + 1, 2) int64 and ``steps`` (K N)
+    ``goal`` (``tile_h``: its least value in each tile). ``nodes`` grouped by :func:`tiles`; ``hits`` (K N + 1, 2) int64 and ``steps`` (K N)
     scratch (at least N + 1 and N long). Returns ``(k, c, length)`` arrays sorted by k, then c, or
     None when there were more hits than ``steps`` holds."""
-    _kernel_expand(grid, clearance, nodes, tiles, state, np.ascontiguousarray(batch, dtype=np.int64), hits, steps,
+    _kernel_expand(grid, clearance, nodes, tiles, state, tile_h, np.ascontiguousarray(batch, dtype=np.int64), hits, steps,
                    int(goal[0]), int(goal[1]), float(bound))
     count = int(hits[0, 0])
     if count > len(steps):
@@ -251,3 +253,37 @@ def expand(grid, clearance, nodes, tiles, state, batch, hits, steps, goal, bound
     found, lengths = hits[1:count + 1], steps[:count]
     order = np.lexsort((found[:, 1], found[:, 0]))
     return found[order, 0], found[order, 1], lengths[order]
+
+
+@ti.kernel
+def _kernel_steps(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), queue: ti.types.ndarray(dtype=ti.i32, ndim=1),
+                  steps: ti.types.ndarray(dtype=ti.i32, ndim=2), source_row: ti.i32, source_col: ti.i32):
+    # Breadth first from the source cell over the free cells, 8 moves of one step each, diagonal
+    # ones even between two obstacle cells (a lower bound needs no more than that); -1: not reached.
+    ti.loop_config(serialize=True)
+    for _ in range(1):
+        width = grid.shape[1]
+        steps[source_row, source_col] = 0
+        queue[0] = source_row * width + source_col
+        head = 0
+        tail = 1
+        while head < tail:
+            row = queue[head] // width
+            col = queue[head] % width
+            head += 1
+            for k in range(9):
+                r = row + k // 3 - 1
+                c = col + k % 3 - 1
+                if grid[r, c] == 1 and steps[r, c] < 0:   # the padding is obstacle: never off the grid
+                    steps[r, c] = steps[row, col] + 1
+                    queue[tail] = r * width + c
+                    tail += 1
+
+
+def steps_from(grid: np.ndarray, cell) -> np.ndarray:
+    """(H, W) int32: the fewest 8-moves from padded cell ``cell`` (row, col) to each free cell of the
+    padded ``grid`` (1 = free), -1 where it cannot go (``mnhs_taichi/exact/corners.py``'s bound)."""
+    _require_runtime()
+    steps = np.full(grid.shape, -1, dtype=np.int32)
+    _kernel_steps(grid, np.zeros(grid.size, dtype=np.int32), steps, int(cell[0]), int(cell[1]))
+    return steps

@@ -2,6 +2,7 @@
 against the independent exact optima of the Moving AI problems and against the rectangle oracle,
 and the corner rule."""
 
+import itertools
 import json
 import math
 from fractions import Fraction
@@ -225,7 +226,40 @@ def test_a_batch_with_more_edges_than_room_is_split(taichi_cpu, monkeypatch):
         return found
 
     monkeypatch.setattr(exact, "HIT_CAPACITY", 1)   # room for one node's edges only
+    monkeypatch.setattr(exact, "pulled_grid_length", lambda *args: math.inf)   # no bound: a wide search
     monkeypatch.setattr(corners, "expand", counting)
     result = plan(free, (0, 0), (79, 59), EXACT)
     assert any(overflows)
     assert result.length == expected == pytest.approx(any_angle_optimum(free, result.path[0], result.path[-1]))
+
+
+def test_the_grid_bounds_hold_the_optimum_between_them(taichi_cpu):
+    from kernels import corners
+    from mnhs_taichi.exact.corners import CornerGraph, grid_bound, pulled_grid_length
+
+    rng = np.random.default_rng(3)
+    checked = 0
+    for trial in range(6):
+        free = np.ones((30, 40), dtype=bool)
+        if trial % 2 == 0:   # a serpentine: the grid bound far above the straight line
+            free[3::6, :-2] = False
+            free[6::6, 2:] = False
+        else:                # scattered blocks of 1 to 3 cells a side, apart: rectangles for the oracle
+            for top, left in itertools.product(range(0, 30, 5), range(0, 40, 5)):
+                if rng.random() < 0.7:
+                    free[top + 1:top + 1 + rng.integers(1, 4), left + 1:left + 1 + rng.integers(1, 4)] = False
+        cells = np.argwhere(free)
+        goal = tuple(cells[-1][::-1])
+        graph = CornerGraph(free)
+        target = graph.doubled([np.add(goal, 0.5)])[0]
+        for row, col in cells[rng.choice(len(cells), 8, replace=False)]:
+            centre = (col + 0.5, row + 0.5)
+            optimum = any_angle_optimum(free, centre, np.add(goal, 0.5))
+            lower = grid_bound(corners, graph.grid, graph.doubled([centre]), target)[0]
+            upper = pulled_grid_length(graph, free, centre, np.add(goal, 0.5))
+            if math.isinf(optimum):
+                assert math.isinf(lower) and math.isinf(upper)
+                continue
+            assert lower <= optimum + 1e-9 <= upper + 2e-9
+            checked += 1
+    assert checked > 30

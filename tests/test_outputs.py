@@ -119,11 +119,15 @@ def test_the_exact_and_grid_planners_keep_metre_endpoints(tmp_path, planner):
 
 @pytest.mark.slow
 def test_the_example_maps_are_installed_with_the_package(tmp_path):
+    import shutil
     import subprocess
     import sys
     import zipfile
 
-    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", tmp_path / "wheel", PROJECT],
+    source = tmp_path / "source"   # a copy, so that the build leaves nothing in the project
+    shutil.copytree(PROJECT, source, ignore=shutil.ignore_patterns(".git", ".venv*", "build", "recordings", "studies",
+                                                                   "__pycache__", "*.egg-info", "benchmarks", "tests"))
+    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", tmp_path / "wheel", source],
                            capture_output=True, text=True, timeout=600)
     assert built.returncode == 0, built.stderr
     site = tmp_path / "site"

@@ -88,6 +88,25 @@ class CornerGraph:
         return points[(quad != 0).any(axis=1)]
 
 
+def grid_bound(kernel, grid: np.ndarray, points: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """A lower bound (px) on the length of every path from each doubled point to the doubled cell
+    centre ``goal``, from the fewest 8-moves D between their cells (``kernel.steps_from``): inf
+    where the goal cannot be reached at all.
+
+    Why it holds: follow a path of length L and count the grid lines it crosses. Each crossing (or
+    two at once, at a lattice point) moves it into a neighbouring cell, so there are at least D of
+    them; a segment crosses at most |dx| + |dy| <= sqrt(2) times its length of them, and the ends,
+    a lattice point and a cell centre, add at most one more. So L >= (D - 1) / sqrt(2); the bound
+    takes D - 2, and the fewest steps of the cells touching a lattice point."""
+    steps = kernel.steps_from(grid, (goal[1] // 2, goal[0] // 2)).astype(np.float64)
+    steps[steps < 0] = np.inf
+    x, y = points[:, 0], points[:, 1]
+    odd = (x % 2 == 1) & (y % 2 == 1)   # a cell centre: its own cell; a lattice point: the four around it
+    fewest = np.where(odd, steps[y // 2, x // 2],
+                      np.minimum.reduce([steps[y // 2 - a, x // 2 - b] for a in (0, 1) for b in (0, 1)]))
+    return np.maximum(fewest - 2.0, 0.0) / math.sqrt(2.0)
+
+
 class CornerSearch:
     """Best-first runs on one corner graph between two points (the kernels' arrays, reused)."""
 
@@ -104,7 +123,9 @@ class CornerSearch:
         self.start, self.goal = int(where[len(points) - 2]), int(where[len(points) - 1])
         n = len(points)
         self.state = np.zeros((n, 2))   # h, g
-        self.state[:, 0] = 0.5 * np.hypot(*(self.points - self.points[self.goal]).T.astype(np.float64))
+        self.state[:, 0] = np.maximum(0.5 * np.hypot(*(self.points - self.points[self.goal]).T.astype(np.float64)),
+                                      grid_bound(kernel, graph.grid, self.points, self.points[self.goal]))
+        self.tile_h = np.minimum.reduceat(self.state[:, 0], self.tiles[:, 4])
         # Room for the hits of a whole batch; a batch that finds more is expanded again node by node
         # (one node sees at most n).
         capacity = max(n, min(batch * n, HIT_CAPACITY))
@@ -153,10 +174,10 @@ class CornerSearch:
             rows = np.asarray(batch, dtype=np.int64)
             arrival = np.where((parent[rows] >= 0)[:, None], points[rows] - points[np.maximum(parent[rows], 0)], 0)
             jobs = np.column_stack([rows, arrival])
-            found = kernel.expand(graph.grid, graph.clearance, self.nodes, self.tiles, state, jobs, self.hits,
+            found = kernel.expand(graph.grid, graph.clearance, self.nodes, self.tiles, state, self.tile_h, jobs, self.hits,
                                   self.steps, target, min(bound, g[goal]))
             if found is None:   # too many hits for one launch: one node at a time, same order
-                parts = [kernel.expand(graph.grid, graph.clearance, self.nodes, self.tiles, state, jobs[j:j + 1],
+                parts = [kernel.expand(graph.grid, graph.clearance, self.nodes, self.tiles, state, self.tile_h, jobs[j:j + 1],
                                        self.hits, self.steps, target, min(bound, g[goal])) for j in range(len(jobs))]
                 found = tuple(np.concatenate([part[i] + (j if i == 0 else 0) for j, part in enumerate(parts)])
                               for i in range(3))
@@ -176,22 +197,58 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
     centre or a lattice point: ``(vertices (K, 2) int64 doubled, length px, expanded)``, vertices
     empty and length inf when there is none. ``should_stop`` is polled while it searches.
 
-    Two runs: a greedy one (f = g + 2 h) finds a path in few expansions, and its length bounds the
-    optimal run, whose expansions then look only at corners that could still beat it. Where the
-    greedy run is no quicker (a maze: every corridor must be tried either way), it gives up after
-    ``GREEDY_LIMIT`` expansions and the optimal run goes unbounded."""
+    The heuristic is the larger of the straight line and a lower bound from the grid (``grid_bound``:
+    a maze's corridors, not the crow's flight). The compiled grid search's path, pulled taut, bounds
+    the optimal run from above (``pulled_grid_length``), so its expansions look only at corners that
+    could still beat it. Without a grid path (an end off the cell centres) a greedy run (f = g + 2 h,
+    at most ``GREEDY_LIMIT`` expansions) gives the bound instead, or the optimal run goes unbounded."""
     graph = graph if graph is not None else CornerGraph(free)
     if np.array_equal(graph.doubled(source), graph.doubled(target)):
         return graph.doubled([source]), 0.0, 0   # already there
     ensure_started()
     search = CornerSearch(graph, source, target, should_stop)
-    path, cost = search.run(weight=GREEDY_WEIGHT, limit=GREEDY_LIMIT)
+    cost = pulled_grid_length(graph, free, source, target)
+    path = [search.start, search.goal] if math.isfinite(cost) else []   # a bound, not yet a path
+    if not path:
+        path, cost = search.run(weight=GREEDY_WEIGHT, limit=GREEDY_LIMIT)
     better, best = search.run(bound=cost * (1.0 + 1e-12) + 1e-9 if path else math.inf)
     if better:
         path, cost = better, best
+    elif math.isfinite(cost) and len(path) == 2:   # the grid's bound was the optimum already: search it
+        path, cost = search.run()
     if not path:
         return np.zeros((0, 2), dtype=np.int64), math.inf, search.expanded
     return search.points[path], cost, search.expanded
+
+
+def pulled_grid_length(graph: CornerGraph, free: np.ndarray, source, target, window: int = 256) -> float:
+    """The length (px) of the compiled 8-connected grid path between the cells of the cell centres
+    ``source`` and ``target``, pulled taut greedily with the exact sight test: an upper bound on the
+    optimum that the optimal run starts from (inf where there is no grid path, or an end is no
+    cell centre)."""
+    from kernels import corners as kernel
+    from mnhs_taichi.search.mnhs import mnhs_grid
+
+    ends = graph.doubled([source, target])
+    if not (ends % 2 == 1).all():
+        return math.inf
+    cells = ((ends - 3) // 2)   # doubled centre 2 (c + 1) + 1 -> cell c
+    found = mnhs_grid(free, tuple(cells[0]), tuple(cells[1]), alpha=1, connectivity=8, core="auto")
+    if not found.found:
+        return math.inf
+    points = graph.doubled(np.asarray(found.path, dtype=np.float64) + 0.5)
+    anchor, length = 0, 0.0
+    while anchor < len(points) - 1:
+        ahead = np.arange(anchor + 1, min(len(points), anchor + 1 + window))
+        seen = kernel.sight(graph.grid, graph.clearance, np.repeat(points[anchor:anchor + 1], len(ahead), axis=0),
+                            points[ahead])
+        blocked = np.flatnonzero(~seen)
+        if len(blocked) and blocked[0] == 0:
+            return math.inf   # a grid step the exact rule refuses (never expected): no bound from the grid
+        reached = int(ahead[blocked[0] - 1] if len(blocked) else ahead[-1])
+        length += 0.5 * float(np.hypot(*(points[reached] - points[anchor])))
+        anchor = reached
+    return length
 
 
 def clear_of_corners(graph: CornerGraph, vertices: np.ndarray, offset: float = CORNER_OFFSET) -> np.ndarray:
