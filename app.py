@@ -2,7 +2,7 @@
 
 examples:
     python app.py --map maps/maze.png            # the paper's defaults; writes recordings/maze.rrd
-    python app.py --map maze.png --open          # a bare name is looked up in maps/ too
+    python app.py --map maze.png --open          # a bare name: a shipped map, from any folder
     python app.py --scenario maps/scenarios/crossing.toml --metrics crossing.json   # moving obstacles
 
 exit status: 0 path found (with --scenario: the goal reached without a collision), 1 no path found
@@ -58,11 +58,13 @@ def build_parser():
                "with Taichi line of sight and a Rerun recording.", epilog=__doc__.split("\n", 2)[2].strip(),
                formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--map", metavar="FILE", help="map image (PNG/JPG/BMP/PGM/TIFF), Moving AI .map, ROS .yaml or a "
-                   "numpy .npy grid (bool or 0/255); a bare name is also looked up in maps/")
+                   "numpy .npy grid (bool or 0/255); a bare name not in this folder is one of the shipped example "
+                   "maps (maps/, installed with the package)")
     sim = p.add_argument_group("moving obstacles (instead of --map)")
     sim.add_argument("--scenario", type=Path, metavar="FILE.toml", help="run a dynamic scenario (TOML, SPEC \"Dynamic scenarios\"): "
                      "the robot drives it, re-planning as the obstacles move; --seed other than the "
-                     "scenario's also shifts the obstacles' phases")
+                     "scenario's also shifts the obstacles' phases; a bare name not in this folder is a "
+                     "shipped scenario (maps/scenarios/)")
     sim.add_argument("--metrics", type=Path, metavar="FILE.json", help="with --scenario: write the run's metrics to FILE.json")
     sim.add_argument("--replan", choices=("warm", "scratch", "grid"), default="warm",
                      help="with --scenario: warm (one planner kept all run long, default), scratch (a new "
