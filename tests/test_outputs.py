@@ -4,6 +4,7 @@ apart, numpy maps and the example maps from any folder."""
 
 import json
 import math
+import os
 
 import cv2
 import numpy as np
@@ -132,11 +133,12 @@ def test_the_example_maps_are_installed_with_the_package(tmp_path):
     assert built.returncode == 0, built.stderr
     site = tmp_path / "site"
     zipfile.ZipFile(next((tmp_path / "wheel").glob("*.whl"))).extractall(site)
-    probe = ("import sys; sys.path.insert(0, sys.argv[1]); import mnhs_taichi\n"
+    probe = ("import mnhs_taichi\n"
              "from mnhs_taichi.sim.scenario import load_scenario\n"
              "print(mnhs_taichi.__file__); print(mnhs_taichi.example('maze'));"
              "print(mnhs_taichi.load_map(mnhs_taichi.example('lab')).free.shape); print(load_scenario('door.toml').map)")
-    shown = subprocess.run([sys.executable, "-c", probe, site], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    shown = subprocess.run([sys.executable, "-c", probe], cwd=tmp_path, capture_output=True, text=True, timeout=120,
+                           env={**os.environ, "PYTHONPATH": str(site)})   # the wheel's files before the clone's
     assert shown.returncode == 0, shown.stderr
     package, maze, shape, door_map = shown.stdout.split("\n")[:4]
     assert package == str(site / "mnhs_taichi" / "__init__.py")

@@ -207,25 +207,25 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
         return graph.doubled([source]), 0.0, 0   # already there
     ensure_started()
     search = CornerSearch(graph, source, target, should_stop)
-    cost = pulled_grid_length(graph, free, source, target)
-    path = [search.start, search.goal] if math.isfinite(cost) else []   # a bound, not yet a path
-    if not path:
+    path, cost = [], pulled_grid_length(graph, free, source, target, should_stop)
+    if math.isinf(cost):   # no bound from the grid: a greedy run's, if it finds a path soon
         path, cost = search.run(weight=GREEDY_WEIGHT, limit=GREEDY_LIMIT)
-    better, best = search.run(bound=cost * (1.0 + 1e-12) + 1e-9 if path else math.inf)
+    better, best = search.run(bound=cost * (1.0 + 1e-12) + 1e-9 if math.isfinite(cost) else math.inf)
     if better:
         path, cost = better, best
-    elif math.isfinite(cost) and len(path) == 2:   # the grid's bound was the optimum already: search it
+    elif not path and math.isfinite(cost):   # nothing under the grid's bound (never expected): unbounded
         path, cost = search.run()
     if not path:
         return np.zeros((0, 2), dtype=np.int64), math.inf, search.expanded
     return search.points[path], cost, search.expanded
 
 
-def pulled_grid_length(graph: CornerGraph, free: np.ndarray, source, target, window: int = 256) -> float:
+def pulled_grid_length(graph: CornerGraph, free: np.ndarray, source, target, should_stop=None,
+                       window: int = 256) -> float:
     """The length (px) of the compiled 8-connected grid path between the cells of the cell centres
     ``source`` and ``target``, pulled taut greedily with the exact sight test: an upper bound on the
     optimum that the optimal run starts from (inf where there is no grid path, or an end is no
-    cell centre)."""
+    cell centre). ``should_stop`` is polled by the grid search."""
     from kernels import corners as kernel
     from mnhs_taichi.search.mnhs import mnhs_grid
 
@@ -233,7 +233,7 @@ def pulled_grid_length(graph: CornerGraph, free: np.ndarray, source, target, win
     if not (ends % 2 == 1).all():
         return math.inf
     cells = ((ends - 3) // 2)   # doubled centre 2 (c + 1) + 1 -> cell c
-    found = mnhs_grid(free, tuple(cells[0]), tuple(cells[1]), alpha=1, connectivity=8, core="auto")
+    found = mnhs_grid(free, tuple(cells[0]), tuple(cells[1]), alpha=1, connectivity=8, interrupt=should_stop)
     if not found.found:
         return math.inf
     points = graph.doubled(np.asarray(found.path, dtype=np.float64) + 0.5)
