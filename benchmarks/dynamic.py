@@ -11,7 +11,9 @@ their runs takes minutes on a 1000 x 1000 map). Each run is one process with Tai
 if any run collides.
 
 Prints a markdown table (success, collisions, time to goal / the static lower bound, re-plan latency
-median / p95 / max, the share of re-plans that found a path) and writes it, the per-run metrics and a
+median / p95 / max, the share of re-plans that found a path, and of every ``--shadow-every``-th warm
+re-plan (at most 4 a run), how often warm found a path where the scratch planner, run in shadow on
+the same grids after the run, found one) and writes it, the per-run metrics and a
 figure of seed 0's trajectories to ``benchmarks/results/dynamic.{md,json,png}`` (the JSON keeps the
 trajectories of seed 0 only).
 """
@@ -29,6 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "maps" / "scenarios"
 RESULTS = ROOT / "benchmarks" / "results"
 REPLANNERS = ("warm", "scratch", "grid")
+SHADOW_MOST = 4   # re-plans of one run checked against the scratch planner in shadow
 
 
 def _scenario(name: str):
@@ -49,24 +52,57 @@ def lower_bound(name: str) -> float:
 
 
 def one_run(task) -> dict:
-    name, replanner, seed, bound = task
+    name, replanner, seed, bound, shadow_every = task
     import mnhs_taichi
-    from mnhs_taichi.sim import simulate
+    from mnhs_taichi.sim import Simulation
 
     mnhs_taichi.init("cpu", threads=1)
     scenario, grid_map = _scenario(name)
     t0 = time.perf_counter()
-    result = simulate(scenario, grid_map, replanner=replanner, seed=seed, lower_bound=bound)
+    simulation = Simulation(scenario, grid_map, replanner=replanner, seed=seed, lower_bound=bound)
+    samples = watch(simulation, shadow_every) if replanner == "warm" and shadow_every else []
+    result = simulation.run()
     metrics = result.metrics()
     metrics["wall_s"] = time.perf_counter() - t0
     metrics["replan_all_ms"] = [round(v, 3) for v in result.replan_ms]
+    if samples:
+        metrics["shadow"] = shadow(simulation, samples, seed)
     return metrics
+
+
+def watch(simulation, every: int) -> list:
+    """Keeps every ``every``-th re-plan of the warm engine (at most SHADOW_MOST): its problem, the plan
+    it was handed, the zones, and whether it found a path. Nothing is added to the timed re-plan
+    but a copy of the plan."""
+    samples, again = [], simulation.replanner.again
+
+    def watched(problem, plan, zone, lost=False):
+        found = again(problem, plan, zone, lost)
+        if simulation.replanner.count % every == 0 and len(samples) < SHADOW_MOST:
+            samples.append((problem, None if plan is None else np.array(plan), zone, lost, found is not None))
+        return found
+
+    simulation.replanner.again = watched
+    return samples
+
+
+def shadow(simulation, samples: list, seed: int) -> dict:
+    """After the run, the scratch planner on each kept re-plan's own problem: how often it finds a
+    path, and how often the warm engine found one where it did."""
+    from mnhs_taichi.sim.replanners import Scratch
+
+    scratch = Scratch(simulation.problem, simulation.config, seed + 10_000)
+    answers = [(warm, scratch.again(problem, plan, zone, lost) is not None)
+               for problem, plan, zone, lost, warm in samples]
+    return {"sampled": len(answers), "scratch_found": sum(s for _, s in answers),
+            "warm_found_where_scratch_did": sum(w and s for w, s in answers),
+            "warm_found_where_scratch_did_not": sum(w and not s for w, s in answers)}
 
 
 def table(runs: list[dict], names: list[str]) -> str:
     lines = [("| scenario | re-planner | runs | reached | collisions | time / lower bound (mean, max) | "
-             "re-plans | found a path | re-plan ms median | p95 | max |"),
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "re-plans | found a path | warm found where scratch did (sampled) | re-plan ms median | p95 | max |"),
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for name in names:
         for replanner in REPLANNERS:
             mine = [r for r in runs if r["scenario"] == name and r["replanner"] == replanner]
@@ -78,10 +114,14 @@ def table(runs: list[dict], names: list[str]) -> str:
             replans = sum(r["replans"] for r in mine)
             found = sum(r["replans_found"] for r in mine)
             ratio = f"{np.mean(ratios):.3f}, {np.max(ratios):.3f}" if ratios else "-"
+            shadows = [r["shadow"] for r in mine if "shadow" in r]
+            both = sum(s["warm_found_where_scratch_did"] for s in shadows)
+            scratch_found = sum(s["scratch_found"] for s in shadows)
+            shadowed = f"{both}/{scratch_found} of {sum(s['sampled'] for s in shadows)}" if shadows else "-"
             lines.append(
                 f"| {name} | {replanner} | {len(mine)} | {len(reached)}/{len(mine)} | "
                 f"{sum(r['collisions'] for r in mine)} | {ratio} | {replans} | "
-                f"{found / replans:.0%} | {np.median(latency):.1f} | {np.percentile(latency, 95):.1f} | "
+                f"{found / replans:.0%} | {shadowed} | {np.median(latency):.1f} | {np.percentile(latency, 95):.1f} | "
                 f"{latency.max():.1f} |" if len(latency) else f"| {name} | {replanner} | {len(mine)} | - |")
     return "\n".join(lines)
 
@@ -121,10 +161,12 @@ def main(argv=None) -> int:
     parser.add_argument("--baseline-seeds", type=int, default=20)
     parser.add_argument("--replanners", nargs="*", default=list(REPLANNERS), choices=REPLANNERS)
     parser.add_argument("--jobs", type=int, default=1)
+    parser.add_argument("--shadow-every", type=int, default=8, help="check every K-th warm re-plan against the "
+                        "scratch planner after the run (0: none)")
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
     bounds = {name: lower_bound(name) for name in args.scenarios}
-    tasks = [(name, replanner, seed, bounds[name]) for replanner in args.replanners for name in args.scenarios
+    tasks = [(name, replanner, seed, bounds[name], args.shadow_every) for replanner in args.replanners for name in args.scenarios
              for seed in range(args.seeds if replanner == "warm" else args.baseline_seeds)]
     runs, t0 = [], time.perf_counter()
     with get_context("spawn").Pool(args.jobs) as pool:
@@ -139,7 +181,8 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "dynamic.md").write_text(
         f"`python benchmarks/dynamic.py --seeds {args.seeds} --baseline-seeds {args.baseline_seeds} "
-        f"--jobs {args.jobs}`, {time.perf_counter() - t0:.0f} s\n\n{text}\n")
+        f"--replanners {' '.join(args.replanners)} --jobs {args.jobs} --shadow-every {args.shadow_every}`, "
+        f"{time.perf_counter() - t0:.0f} s\n\n{text}\n")
     figure(runs, args.scenarios, args.out / "dynamic.png")
     for run in runs:   # the figure's trajectories are kept; the rest would make the file large
         if run["seed"] != 0:

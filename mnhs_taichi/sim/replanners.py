@@ -4,7 +4,9 @@
   long. It keeps its population, is handed the new grids (free, grown, clearance) with the robot as
   its start, gets the plan being driven and its :func:`detours` back as individuals (``suggest``),
   and runs ``warm_generations`` more generations; no seed search, no refinement. When nothing it
-  finds holds, the robot keeps its plan. After ``reseed_after`` such re-plans in a row (four times
+  finds holds, the blocked stretch of the plan is mended by the compiled grid search
+  (``repair.py``), and the mended route goes back into the population; only when the grid has no
+  way either does the robot keep its plan. After ``reseed_after`` such re-plans in a row (four times
   as many while it still has a plan to drive), one searches for a seed path as a new run would.
 - ``"scratch"`` (:class:`Scratch`): a new Planner at every re-plan, seeded and refined, as for a new
   problem.
@@ -23,6 +25,7 @@ from mnhs_taichi.engine.planner import Planner
 from mnhs_taichi.maps.grid import cell_centre
 from mnhs_taichi.search.mnhs import mnhs_grid
 from mnhs_taichi.sim.config import SimConfig
+from mnhs_taichi.sim.repair import repair
 from mnhs_taichi.sim.world import Sensed
 
 REPLANNERS = ("warm", "scratch", "grid")
@@ -106,8 +109,11 @@ class Warm(Replanner):
         while not planner.done:
             planner.step()
         result = planner.result(refine=False)
-        self.failures = 0 if result.feasible or reseed else self.failures + 1
-        return result.path if result.feasible else None
+        path = result.path if result.feasible else repair(problem, plan)
+        if path is not None and not result.feasible:
+            planner.suggest(path)   # the population carries the mended route on
+        self.failures = 0 if path is not None or reseed else self.failures + 1
+        return path
 
 
 class Grid(Replanner):

@@ -1,0 +1,103 @@
+"""A blocked plan mended by the compiled grid search: what the warm re-planner answers with when its
+EA finds nothing that holds.
+
+The stretch of the plan that the zones (or the map) block is searched around on the grid, in a
+window a little larger than that stretch, then in larger windows, at last on the whole map, so the
+repair finds a way whenever the grid has one. The detour, pulled taut, is spliced into the plan, and
+the whole is checked exactly (``Problem.accepts``) before it is returned.
+"""
+
+import numpy as np
+
+from mnhs_taichi.geometry import validate_path
+from mnhs_taichi.maps.grid import cell_centre
+from mnhs_taichi.search.mnhs import mnhs_grid
+
+MARGINS = (24.0, 96.0)   # px around the blocked stretch, before the whole map
+
+
+def ahead_of(plan: np.ndarray, source: np.ndarray) -> np.ndarray:
+    """``plan`` from the point ``source`` on: ``source``, then the waypoints after the segment
+    nearest to it."""
+    if len(plan) < 2:
+        return np.vstack([source, plan[-1:]])
+    a, d = plan[:-1], np.diff(plan, axis=0)
+    t = np.clip(np.einsum("ij,ij->i", source - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0.0, 1.0)
+    nearest = int(np.argmin(np.hypot(*(a + t[:, None] * d - source).T)))
+    return np.vstack([source, plan[nearest + 1:]])
+
+
+def repair(problem, plan: np.ndarray | None) -> np.ndarray | None:
+    """A path from the problem's ``source`` to its ``target`` that follows ``plan`` where it is still
+    free and goes round on the grid where it is not (the whole route by the grid without a plan);
+    None where the grid has no way."""
+    route = ahead_of(np.asarray(plan, dtype=np.float64), problem.source) if plan is not None and len(plan) else None
+    if route is None or not np.array_equal(route[-1], problem.target):
+        route = np.vstack([problem.source, problem.target])
+    blocked = [k for k in range(len(route) - 1) if not _sees(problem, route[k:k + 2])]
+    if not blocked:
+        return route
+    first, last = blocked[0], blocked[-1] + 1   # route[first] .. route[last] is what must change
+    grown = problem.grown
+    while first > 0 and not _free(grown, route[first]):
+        first -= 1
+    while last < len(route) - 1 and not _free(grown, route[last]):
+        last += 1
+    if not (_free(grown, route[first]) and _free(grown, route[last])):
+        return None
+    stretch = route[first:last + 1]
+    for margin in (*MARGINS, None):
+        detour = _search(grown, route[first], route[last], stretch, margin)
+        if detour is None:
+            continue
+        path = np.vstack([route[:first + 1], _taut(problem, np.vstack([route[first], detour, route[last]])),
+                          route[last:]])
+        path = path[np.r_[True, np.any(np.diff(path, axis=0) != 0, axis=1)]]   # no repeated points
+        if problem.accepts(path):
+            return path
+    return None
+
+
+def _sees(problem, segment: np.ndarray) -> bool:
+    """Line of sight on the grown grid (every point of a free grown cell keeps the robot's radius):
+    the cheap test of the stretches; the whole path then passes ``Problem.accepts``."""
+    return validate_path(problem.grown, segment)
+
+
+def _free(grown: np.ndarray, point) -> bool:
+    x, y = int(np.floor(point[0])), int(np.floor(point[1]))
+    return 0 <= y < grown.shape[0] and 0 <= x < grown.shape[1] and bool(grown[y, x])
+
+
+def _search(grown: np.ndarray, a, b, stretch: np.ndarray, margin: float | None) -> np.ndarray | None:
+    """Cell centres (K, 2) of the compiled grid A* from a's cell to b's, inside the box of ``stretch``
+    grown by ``margin`` px (None: the whole map)."""
+    height, width = grown.shape
+    if margin is None:
+        x0, y0, x1, y1 = 0, 0, width, height
+    else:
+        low, high = stretch.min(axis=0) - margin, stretch.max(axis=0) + margin
+        x0, y0 = max(int(low[0]), 0), max(int(low[1]), 0)
+        x1, y1 = min(int(high[0]) + 1, width), min(int(high[1]) + 1, height)
+    start = (int(np.floor(a[0])) - x0, int(np.floor(a[1])) - y0)
+    goal = (int(np.floor(b[0])) - x0, int(np.floor(b[1])) - y0)
+    found = mnhs_grid(grown[y0:y1, x0:x1], start, goal, alpha=1, connectivity=8)
+    return cell_centre(found.path) + (x0, y0) if found.found else None
+
+
+def _taut(problem, points: np.ndarray) -> np.ndarray:
+    """``points`` with every waypoint dropped that the exact check lets the path skip, greedily from
+    the first: from each kept point, the farthest point it sees, by doubling then halving."""
+    kept, anchor, last = [points[0]], 0, len(points) - 1
+    while anchor < last:
+        step, reach = 1, anchor + 1
+        while reach + step <= last and _sees(problem, points[[anchor, reach + step]]):
+            reach += step
+            step *= 2
+        while step > 1:
+            step //= 2
+            if reach + step <= last and _sees(problem, points[[anchor, reach + step]]):
+                reach += step
+        kept.append(points[reach])
+        anchor = reach
+    return np.asarray(kept)
