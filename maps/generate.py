@@ -1,6 +1,7 @@
 """Make the example maps in this folder. Deterministic: running it again writes identical files.
 
-    python maps/generate.py            # writes maps/*.png, maps/lab.pgm and maps/lab.yaml
+    python maps/generate.py               # writes maps/*.png, maps/lab.pgm and maps/lab.yaml
+    python maps/generate.py --scenarios   # and scenarios/crowd100.toml and scenarios/city.toml
 
 Black (0) = obstacle, white (255) = free. All are 1000 px wide; the start is the free cell nearest
 the top-left corner and the goal the one nearest the bottom-right, as in the paper (section VI).
@@ -114,12 +115,79 @@ def lab_map() -> np.ndarray:
     return image
 
 
+def corridor_map() -> np.ndarray:
+    """A corridor 40 px wide across the map at y = 480..520, with a pocket 80 x 60 px off its upper
+    side at x = 460..540: the only place where two can pass (``scenarios/corridor.toml``)."""
+    image = np.zeros((SIZE, SIZE), np.uint8)
+    image[480:520, :] = 255
+    image[420:480, 460:540] = 255
+    return image
+
+
 def all_maps() -> dict[str, np.ndarray]:
     """Every example map by name, (H, W) uint8, 0 = obstacle, 255 = free."""
     maps = {name: rectangles_map(rects) for name, rects in RECTANGLES.items()}
     maps["figure1_maze"] = figure1_map()
     maps["maze"] = maze_map()
+    maps["corridor"] = corridor_map()
     return maps
+
+
+def crowd_scenario(count: int = 100, seed: int = 100) -> str:
+    """``scenarios/crowd100.toml``: ``count`` walkers on complex_1, each back and forth along a
+    straight stretch of free floor (clear of the rectangles by its radius), none near the start."""
+    from mnhs_taichi import Problem
+    from mnhs_taichi.geometry import validate_path
+
+    rng = np.random.default_rng(seed)
+    free = rectangles_map(RECTANGLES["complex_1"]) >= 128
+    lines = ["# A hundred people on complex_1, each walking back and forth along a stretch of free floor",
+             f"# (made by python maps/generate.py --scenarios, seed {seed}).",
+             'map = "complex_1.png"', "start = [20, 20]", "goal = [979, 979]", "",
+             "[robot]", "radius = 5.0", "speed = 150.0", "", "[sim]", "dt = 0.05", "time_limit = 60.0", "seed = 0"]
+    grown = {}
+    while count:
+        radius = float(rng.integers(8, 15))
+        grown.setdefault(radius, Problem.build(free, radius).grown)
+        a, b = rng.uniform(0, SIZE, 2), rng.uniform(0, SIZE, 2)
+        if np.hypot(*(b - a)) < 80 or min(np.hypot(*(a - 20)), np.hypot(*(b - 20))) < 120:
+            continue
+        if not validate_path(grown[radius], np.array([a, b])):
+            continue
+        lines += ["", "[[obstacles]]", 'shape = "disc"', f"radius = {radius:g}",
+                  f"path = [[{a[0]:.0f}, {a[1]:.0f}], [{b[0]:.0f}, {b[1]:.0f}]]",
+                  f"speed = {rng.uniform(30, 70):.0f}.0", f"phase = {rng.uniform(0, 10):.1f}"]
+        count -= 1
+    return "\n".join(lines) + "\n"
+
+
+def city_scenario(count: int = 20, seed: int = 20) -> str:
+    """``scenarios/city.toml``: ``count`` cars on the Moving AI street map Berlin_0_256, each back and
+    forth along the shortest route between two random street points (the exact planner's)."""
+    from mnhs_taichi import EndpointError, PlannerConfig, load_map, plan
+
+    rng = np.random.default_rng(seed)
+    city = load_map(Path(__file__).resolve().parent / "Berlin_0_256.map")
+    cells = np.argwhere(city.free)
+    lines = ["# Twenty cars on the streets of a Moving AI city map (Berlin_0_256, 256 x 256), each back and",
+             f"# forth along the shortest route between two street points (python maps/generate.py --scenarios, seed {seed}).",
+             'map = "Berlin_0_256.map"', "start = [9, 25]", "goal = [245, 251]", "",
+             "[robot]", "radius = 1.0", "speed = 20.0", "", "[sim]", "dt = 0.1", "time_limit = 60.0", "seed = 0"]
+    while count:
+        (ya, xa), (yb, xb) = cells[rng.choice(len(cells), 2, replace=False)]
+        if min(np.hypot(xa - 9, ya - 25), np.hypot(xb - 9, yb - 25)) < 25 or np.hypot(xb - xa, yb - ya) < 40:
+            continue
+        try:
+            route = plan(city, (int(xa), int(ya)), (int(xb), int(yb)), PlannerConfig(planner="exact", radius=2.5))
+        except EndpointError:   # a point too near a wall for a car
+            continue
+        if not route.feasible:
+            continue
+        points = ", ".join(f"[{x:.1f}, {y:.1f}]" for x, y in route.path)
+        lines += ["", "[[obstacles]]", 'shape = "disc"', "radius = 2.0", f"path = [{points}]",
+                  f"speed = {rng.uniform(6, 12):.0f}.0", f"phase = {rng.uniform(0, 20):.1f}"]
+        count -= 1
+    return "\n".join(lines) + "\n"
 
 
 def preview(maps: dict[str, np.ndarray], tile: int = 200) -> np.ndarray:
@@ -132,8 +200,19 @@ def preview(maps: dict[str, np.ndarray], tile: int = 200) -> np.ndarray:
         canvas[4:4 + small.shape[0], 4:4 + tile] = small
         cv2.putText(canvas, name, (6, tile + 19), cv2.FONT_HERSHEY_SIMPLEX, 0.45, 0, 1, cv2.LINE_AA)
         tiles.append(canvas)
+    tiles += [np.full_like(tiles[0], 160)] * (-len(tiles) % 4)   # the last row filled out
     rows = [np.hstack(tiles[i:i + 4]) for i in range(0, len(tiles), 4)]
     return np.vstack(rows)
+
+
+def scenarios(folder: Path) -> None:
+    """The generated scenarios (Taichi runs for the city's routes)."""
+    import mnhs_taichi
+
+    mnhs_taichi.init("cpu")
+    for name, text in (("crowd100", crowd_scenario()), ("city", city_scenario())):
+        (folder / "scenarios" / f"{name}.toml").write_text(text)
+        print(f"{folder / 'scenarios' / name}.toml")
 
 
 def main(folder: Path) -> None:
@@ -149,4 +228,8 @@ def main(folder: Path) -> None:
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent)
+    args = [a for a in sys.argv[1:] if a != "--scenarios"]
+    here = Path(args[0]) if args else Path(__file__).resolve().parent
+    main(here)
+    if "--scenarios" in sys.argv[1:]:
+        scenarios(here)

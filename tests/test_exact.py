@@ -235,7 +235,8 @@ def test_a_batch_with_more_edges_than_room_is_split(taichi_cpu, monkeypatch):
 
 def test_the_grid_bounds_hold_the_optimum_between_them(taichi_cpu):
     from kernels import corners
-    from mnhs_taichi.exact.corners import CornerGraph, grid_bound, pulled_grid_length
+    from mnhs_taichi.exact.bounds import grid_bound, pulled_grid_length
+    from mnhs_taichi.exact.corners import CornerGraph
 
     rng = np.random.default_rng(3)
     checked = 0

@@ -337,3 +337,22 @@ def test_a_simulation_steps_one_tick_at_a_time(taichi_cpu, crossing):
     while not sim.done:
         sim.step()
     assert sim.result().reached and sim.result().contacts == []
+
+
+def test_a_much_longer_way_round_waits_while_the_block_is_far_or_for_patience(taichi_cpu, crossing):
+    from mnhs_taichi.sim import SimConfig, Simulation, load_scenario
+
+    sim = Simulation(load_scenario(crossing / "crossing.toml"), config=SimConfig(detour_slack=0.05, patience=2.0))
+    sim.start()
+    here = np.asarray(sim.position, dtype=float)
+    plan = np.vstack([here, here + (100.0, 0.0)])               # 100 px ahead
+    near = np.vstack([here, here + (50.0, 2.0), here + (100.0, 0.0)])   # 100.08 px: within 5 %
+    far = np.vstack([here, here + (50.0, 30.0), here + (100.0, 0.0)])   # 116.6 px: 17 % longer
+    assert not sim._waits_for(0.0, plan, near, blocked=True)
+    assert sim._waits_for(0.0, plan, far, blocked=False)        # the block beyond the horizon: keep the plan
+    assert sim._waits_for(1.0, plan, far, blocked=True)         # within it: wait ...
+    assert sim._waits_for(2.9, plan, far, blocked=True)
+    assert not sim._waits_for(3.0, plan, far, blocked=True)     # ... for 2 s, then go round
+    assert sim._waits_for(3.1, plan, far, blocked=False) and sim._waits_for(3.2, plan, far, blocked=True)  # anew
+    sim.stale = True
+    assert not sim._waits_for(4.0, plan, far, blocked=True)     # off its plan, the robot takes any way

@@ -22,6 +22,7 @@ obstacle cell; that path then passes the strict float64 rule (touching blocked) 
 and is at most ``2 CORNER_OFFSET`` px per corner longer than the optimum.
 """
 
+import hashlib
 import heapq
 import itertools
 import math
@@ -32,6 +33,7 @@ from mnhs_taichi.maps.grid import cell_centre, clearance
 from mnhs_taichi.engine.oneshot import SearchPlanner
 from mnhs_taichi.search.core import SearchInterrupted
 from mnhs_taichi.runtime import ensure_started
+from mnhs_taichi.exact.bounds import grid_bound, pulled_grid_length
 
 CORNER_OFFSET = 1e-7   # px; the nearest a segment between lattice points passes a corner it misses is
                        # about 0.25 / map size px (2.5e-4 on 1000 px), far beyond this
@@ -88,23 +90,19 @@ class CornerGraph:
         return points[(quad != 0).any(axis=1)]
 
 
-def grid_bound(kernel, grid: np.ndarray, points: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    """A lower bound (px) on the length of every path from each doubled point to the doubled cell
-    centre ``goal``, from the fewest 8-moves D between their cells (``kernel.steps_from``): inf
-    where the goal cannot be reached at all.
+_GRAPHS: dict = {}   # the corner graphs of the last two grids, by their bytes
 
-    Why it holds: follow a path of length L and count the grid lines it crosses. Each crossing (or
-    two at once, at a lattice point) moves it into a neighbouring cell, so there are at least D of
-    them; a segment crosses at most |dx| + |dy| <= sqrt(2) times its length of them, and the ends,
-    a lattice point and a cell centre, add at most one more. So L >= (D - 1) / sqrt(2); the bound
-    takes D - 2, and the fewest steps of the cells touching a lattice point."""
-    steps = kernel.steps_from(grid, (goal[1] // 2, goal[0] // 2)).astype(np.float64)
-    steps[steps < 0] = np.inf
-    x, y = points[:, 0], points[:, 1]
-    odd = (x % 2 == 1) & (y % 2 == 1)   # a cell centre: its own cell; a lattice point: the four around it
-    fewest = np.where(odd, steps[y // 2, x // 2],
-                      np.minimum.reduce([steps[y // 2 - a, x // 2 - b] for a in (0, 1) for b in (0, 1)]))
-    return np.maximum(fewest - 2.0, 0.0) / math.sqrt(2.0)
+
+def corner_graph(free: np.ndarray) -> CornerGraph:
+    """The :class:`CornerGraph` of ``free``, kept for the next search on the same grid (a study's or a
+    benchmark's queries on one map), as a navigation mesh is built once per map."""
+    free = np.ascontiguousarray(free, dtype=bool)
+    key = (free.shape, hashlib.blake2b(free.tobytes(), digest_size=16).digest())
+    graph = _GRAPHS.pop(key, None) or CornerGraph(free)
+    _GRAPHS[key] = graph
+    while len(_GRAPHS) > 2:
+        del _GRAPHS[next(iter(_GRAPHS))]
+    return graph
 
 
 class CornerSearch:
@@ -202,7 +200,7 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
     the optimal run from above (``pulled_grid_length``), so its expansions look only at corners that
     could still beat it. Without a grid path (an end off the cell centres) a greedy run (f = g + 2 h,
     at most ``GREEDY_LIMIT`` expansions) gives the bound instead, or the optimal run goes unbounded."""
-    graph = graph if graph is not None else CornerGraph(free)
+    graph = graph if graph is not None else corner_graph(free)
     if np.array_equal(graph.doubled(source), graph.doubled(target)):
         return graph.doubled([source]), 0.0, 0   # already there
     ensure_started()
@@ -218,37 +216,6 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
     if not path:
         return np.zeros((0, 2), dtype=np.int64), math.inf, search.expanded
     return search.points[path], cost, search.expanded
-
-
-def pulled_grid_length(graph: CornerGraph, free: np.ndarray, source, target, should_stop=None,
-                       window: int = 256) -> float:
-    """The length (px) of the compiled 8-connected grid path between the cells of the cell centres
-    ``source`` and ``target``, pulled taut greedily with the exact sight test: an upper bound on the
-    optimum that the optimal run starts from (inf where there is no grid path, or an end is no
-    cell centre). ``should_stop`` is polled by the grid search."""
-    from kernels import corners as kernel
-    from mnhs_taichi.search.mnhs import mnhs_grid
-
-    ends = graph.doubled([source, target])
-    if not (ends % 2 == 1).all():
-        return math.inf
-    cells = ((ends - 3) // 2)   # doubled centre 2 (c + 1) + 1 -> cell c
-    found = mnhs_grid(free, tuple(cells[0]), tuple(cells[1]), alpha=1, connectivity=8, interrupt=should_stop)
-    if not found.found:
-        return math.inf
-    points = graph.doubled(np.asarray(found.path, dtype=np.float64) + 0.5)
-    anchor, length = 0, 0.0
-    while anchor < len(points) - 1:
-        ahead = np.arange(anchor + 1, min(len(points), anchor + 1 + window))
-        seen = kernel.sight(graph.grid, graph.clearance, np.repeat(points[anchor:anchor + 1], len(ahead), axis=0),
-                            points[ahead])
-        blocked = np.flatnonzero(~seen)
-        if len(blocked) and blocked[0] == 0:
-            return math.inf   # a grid step the exact rule refuses (never expected): no bound from the grid
-        reached = int(ahead[blocked[0] - 1] if len(blocked) else ahead[-1])
-        length += 0.5 * float(np.hypot(*(points[reached] - points[anchor])))
-        anchor = reached
-    return length
 
 
 def clear_of_corners(graph: CornerGraph, vertices: np.ndarray, offset: float = CORNER_OFFSET) -> np.ndarray:
@@ -279,7 +246,7 @@ class ExactPlanner(SearchPlanner):
         if not supports_int64():   # said before anything runs, instead of a crash inside Taichi
             raise BackendError(f"the exact planner's kernels need 64-bit integers, which {ensure_started()} lacks "
                                "(shaderInt64): run it with --arch cpu")
-        graph = CornerGraph(self.free)
+        graph = corner_graph(self.free)
         vertices, _, expanded = shortest_path(self.free, cell_centre(self.start), cell_centre(self.goal),
                                               should_stop, graph)
         return clear_of_corners(graph, vertices), expanded, None

@@ -35,6 +35,7 @@ from mnhs_taichi.sim.collision import CheckInterrupted, contacts
 from mnhs_taichi.sim.config import SimConfig
 from mnhs_taichi.sim.controller import choose_move, pieces
 from mnhs_taichi.sim.occupancy import Occupancy
+from mnhs_taichi.sim.repair import ahead_of
 from mnhs_taichi.sim.replanners import make_replanner
 from mnhs_taichi.sim.result import SimResult
 from mnhs_taichi.sim.scenario import Scenario, check_on_map
@@ -142,6 +143,7 @@ class Simulation:
         self.plans = [(0.0, self.plan)] if self.plan is not None else []
         self.replan_ms: list[float] = []
         self.replans_found = 0
+        self.waiting_since = None   # since when a longer way round has not been taken
         self.last_plan, self.stale, self.last_kind, self.hint = 0.0, self.plan is None, "drive", self.plan
         self.trajectory = [(0.0, *self.position)]
         self.sensed_next = sense(scenario.obstacles, 0.0)
@@ -195,8 +197,10 @@ class Simulation:
             back = np.vstack([self.position, hint[1:]])   # the old route, if the robot can rejoin it
             if keeps_clearance(self.problem.free, back[:2], robot.radius):
                 found, why = back, why + ", back to the old route"
+        if found is not None and self._waits_for(t, plan, found, blocked):
+            why, found = why + f", a way {path_length(found):.0f} px long not taken", None
         if found is not None:
-            plan, self.stale = found, False
+            plan, self.stale, self.waiting_since = found, False, None
             self.plans.append((t, plan))
         elif self.stale:
             plan = None
@@ -204,6 +208,23 @@ class Simulation:
             f"{path_length(found):.1f} px" if found is not None else "no path" + ("" if plan is None else ", keeping the plan")))
         self.last_plan = t
         return self.replan_ms[-1], plan
+
+    def _waits_for(self, t: float, plan, found, blocked: bool) -> bool:
+        """Keep driving ``plan`` instead of ``found``? Not when the robot is off its plan, nor when
+        ``found`` is at most ``detour_slack`` longer than the plan from here. A longer way is left
+        while the block is beyond the horizon (the obstacle will most often have moved on before the
+        robot gets there), and for ``patience`` s once it is within it (the controller slows or waits);
+        an obstacle that stays longer is gone round."""
+        config = self.config
+        if plan is None or self.stale or len(plan) < 2:
+            return False
+        if path_length(found) <= (1.0 + config.detour_slack) * path_length(ahead_of(plan, self.position)):
+            return False
+        if not blocked:
+            self.waiting_since = None
+            return True
+        self.waiting_since = t if self.waiting_since is None else self.waiting_since
+        return t - self.waiting_since < config.patience - 1e-9
 
     def run(self, should_stop=None) -> SimResult:
         """Step to the end; ``should_stop()`` is polled while the first plan is made, before every tick
