@@ -356,3 +356,18 @@ def test_a_much_longer_way_round_waits_while_the_block_is_far_or_for_patience(ta
     assert sim._waits_for(3.1, plan, far, blocked=False) and sim._waits_for(3.2, plan, far, blocked=True)  # anew
     sim.stale = True
     assert not sim._waits_for(4.0, plan, far, blocked=True)     # off its plan, the robot takes any way
+
+
+def test_the_traffic_table_is_what_sensing_says_at_every_tick():
+    from conftest import PROJECT
+
+    from mnhs_taichi.sim.scenario import load_scenario
+    from mnhs_taichi.sim.world import Traffic, sense
+
+    scenario = load_scenario(PROJECT / "maps" / "scenarios" / "crowd100.toml")
+    traffic = Traffic(scenario.obstacles, scenario.dt)
+    for tick in (0, 1, 255, 256, 257, 700, 3, 1199):   # across blocks, and back
+        table, sensed = traffic.at(tick), sense(scenario.obstacles, tick * scenario.dt)
+        for name in ("centre", "velocity", "half", "rho", "speed"):
+            assert np.array_equal(getattr(table, name), getattr(sensed, name)), (tick, name)
+    assert np.array_equal(Traffic([], 0.1).at(5).centre, np.zeros((0, 2)))

@@ -39,7 +39,7 @@ from mnhs_taichi.sim.repair import ahead_of
 from mnhs_taichi.sim.replanners import make_replanner
 from mnhs_taichi.sim.result import SimResult
 from mnhs_taichi.sim.scenario import Scenario, check_on_map
-from mnhs_taichi.sim.world import Sensed, first_contact_with, nearest_gap, sense, shifted, zones
+from mnhs_taichi.sim.world import Sensed, Traffic, first_contact_with, nearest_gap, shifted, zones
 
 
 @dataclasses.dataclass(frozen=True)
@@ -146,7 +146,8 @@ class Simulation:
         self.waiting_since = None   # since when a longer way round has not been taken
         self.last_plan, self.stale, self.last_kind, self.hint = 0.0, self.plan is None, "drive", self.plan
         self.trajectory = [(0.0, *self.position)]
-        self.sensed_next = sense(scenario.obstacles, 0.0)
+        self.traffic = Traffic(scenario.obstacles, scenario.dt)
+        self.sensed_next = self.traffic.at(0)
         self._tick_event(Tick(0.0, self.position, self.sensed_next, self.plan, "start", None, math.nan))
 
     def step(self) -> Tick:
@@ -175,7 +176,7 @@ class Simulation:
         self.tick += 1
         self.position, self.t = move.point, self.tick * scenario.dt
         self.trajectory.append((self.t, *self.position))
-        self.sensed_next = sense(scenario.obstacles, self.t)
+        self.sensed_next = self.traffic.at(self.tick)
         tick = Tick(self.t, self.position, self.sensed_next, self.plan, move.kind, latency, math.nan)
         self._tick_event(tick)
         if math.dist(self.position, self.goal) < 1e-9:

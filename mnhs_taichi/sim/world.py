@@ -38,6 +38,33 @@ def sense(obstacles, t: float) -> Sensed:
         speed=np.array([ob.speed for ob in obstacles]))
 
 
+class Traffic:
+    """What :func:`sense` says at every tick k (t = k dt), made ``BLOCK`` ticks at a time: one
+    vectorised call an obstacle per block instead of two a tick, so a crowd costs the simulation
+    little per tick. The values are :func:`sense`'s, bit for bit."""
+
+    BLOCK = 256
+
+    def __init__(self, obstacles, dt: float):
+        self.obstacles, self.dt = list(obstacles), dt
+        still = sense(self.obstacles, 0.0)
+        self.half, self.rho, self.speed = still.half, still.rho, still.speed
+        self.first, self.centres, self.velocities = None, None, None
+
+    def at(self, tick: int) -> Sensed:
+        n = len(self.obstacles)
+        if self.first is None or not 0 <= tick - self.first < self.BLOCK:
+            self.first = tick
+            times = (tick + np.arange(self.BLOCK)) * self.dt
+            self.centres = np.zeros((self.BLOCK, n, 2))
+            self.velocities = np.zeros((self.BLOCK, n, 2))
+            for j, ob in enumerate(self.obstacles):
+                self.centres[:, j], self.velocities[:, j] = ob.position(times), ob.velocity(times)
+        k = tick - self.first
+        return Sensed(centre=self.centres[k], velocity=self.velocities[k], half=self.half, rho=self.rho,
+                      speed=self.speed)
+
+
 def zones(sensed: Sensed, horizon: float, margin: float) -> Sensed:
     """Where each obstacle will be over the next ``horizon`` s if it holds its velocity, as still
     shapes: copies of it at points along that sweep, spaced by at most its inscribed radius and each
