@@ -5,6 +5,7 @@ import os
 import signal
 import subprocess
 import sys
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -48,7 +49,8 @@ def test_two_runs_on_one_out_leave_one_complete_recording(maps, tmp_path):
 def blocked_on_a_pipe(tmp_path):
     """``app.py --scenario PIPE`` with the app inside its read of the scenario, a named pipe that
     stays empty until the test writes it: ``(process, writer fd)``, a state, not a moment. A
-    writer's non-blocking open of a pipe succeeds only once a reader has it open."""
+    writer's non-blocking open of a pipe succeeds only once a reader has it open; the kernel says
+    when the reader sleeps in the read."""
     import errno
 
     pipe = tmp_path / "door.toml"
@@ -62,7 +64,11 @@ def blocked_on_a_pipe(tmp_path):
             assert error.errno == errno.ENXIO and run.poll() is None, run.stderr.read()
             return None
 
-    return run, wait_until(writer, "the app to open its scenario")
+    fd = wait_until(writer, "the app to open its scenario")
+    # Then until its main thread sleeps inside the read (Linux's wchan): a Ctrl-C that came while
+    # the open was still returning would be noted but not acted on before the read blocked.
+    wait_until(lambda: "pipe" in Path(f"/proc/{run.pid}/wchan").read_text(), "the app to wait in its read")
+    return run, fd
 
 
 def said(run, line: str) -> str:
