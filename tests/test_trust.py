@@ -71,8 +71,14 @@ def blocked_on_a_pipe(tmp_path):
     return run, fd
 
 
-def said(run, line: str) -> str:
-    """Reads stderr up to ``line`` (the app's answer to a Ctrl-C)."""
+def said(run, line: str, timeout: float = 60.0) -> str:
+    """Reads stderr up to ``line`` (the app's answer to a Ctrl-C); a failure, not a hang, when it
+    does not come."""
+    import select
+
+    if not select.select([run.stderr], [], [], timeout)[0]:
+        run.kill()
+        pytest.fail(f"no answer on stderr within {timeout:g} s, expected {line!r}")
     got = run.stderr.readline()
     assert got == line, got
     return got
