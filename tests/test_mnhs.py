@@ -69,19 +69,64 @@ def test_discovery_order_starts_at_the_source_and_is_unique():
     assert len(set(result.order.tolist())) == len(result.order)
 
 
-def test_figure1_maze_cost_17_and_order_grid():
-    result = figure1.solve(alpha=2)
-    assert result.found and result.cost == 17
-    grid = figure1.discovery_grid(result, figure1.maze().shape)
-    assert grid[0, 0] == 1 and grid[-1, -1] > 0
-    assert sorted(grid[grid > 0].tolist()) == list(range(1, len(result.order) + 1))
-    assert (grid[~figure1.maze()] == 0).all()
-    # Every path cell is 4-adjacent to the next and free.
-    cells = result.path
-    assert (np.abs(np.diff(cells, axis=0)).sum(axis=1) == 1).all()
-    assert figure1.maze()[cells[:, 1], cells[:, 0]].all()
-    for alpha in (1, 3):
-        assert figure1.solve(alpha=alpha).cost == 17
+def stated_discovery_order(free: np.ndarray, start, goal, alpha: int) -> list:
+    """MNHS by its stated rule, written plainly (sets and a sort, no code of the package): each step
+    ranks the open nodes by f = g + h (h the squared distance), ties to the larger g, then to the
+    earlier opened; neuron 1 takes the first, neuron k the first of band k of [fmin, fmax] cut into
+    alpha equal bands (skipping empty ones); only neuron 1 ends the search at the goal; the taken
+    nodes are expanded in neuron order, each neighbour generated right, left, down, up, and opened
+    (or re-opened) when its g improves. Returns the cells (x, y) in the order first discovered."""
+    height, width = free.shape
+    g, opened, open_set, closed, order, count = {start: 0}, {start: 0}, {start}, set(), [start], 1
+
+    def f(n):
+        return g[n] + (n[0] - goal[0]) ** 2 + (n[1] - goal[1]) ** 2
+
+    while open_set:
+        ranked = sorted(open_set, key=lambda n: (f(n), -g[n], opened[n]))
+        if ranked[0] == goal:
+            return order
+        taken, fmin, fmax = [ranked[0]], f(ranked[0]), f(ranked[-1])
+        for k in range(1, alpha if fmax > fmin else 1):
+            lo, hi = fmin + k * (fmax - fmin) / alpha, fmin + (k + 1) * (fmax - fmin) / alpha
+            band = [n for n in ranked if f(n) >= lo and (k == alpha - 1 or f(n) < hi)]
+            if band and band[0] != goal:
+                taken.append(band[0])
+        open_set.difference_update(taken)
+        closed.update(taken)
+        for node in taken:
+            if node not in closed:
+                continue   # re-opened by an earlier neuron of this step
+            for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+                nb = (node[0] + dx, node[1] + dy)
+                if not (0 <= nb[0] < width and 0 <= nb[1] < height and free[nb[1], nb[0]]):
+                    continue
+                if g[node] + 1 >= g.get(nb, math.inf):
+                    continue
+                if nb not in g:
+                    order.append(nb)
+                g[nb], opened[nb] = g[node] + 1, count
+                count += 1
+                closed.discard(nb)
+                open_set.add(nb)
+    return order
+
+
+def test_figure1_discovers_by_the_stated_rule_the_goal_45th_against_the_paper_s_41():
+    from conftest import PROJECT
+
+    free = figure1.maze()
+    goal = (free.shape[1] - 1, free.shape[0] - 1)
+    for alpha, goal_number in ((2, 45), (1, 54), (3, 54)):
+        result = figure1.solve(alpha=alpha)
+        assert result.found and result.cost == 17   # the paper's path length
+        assert [tuple(c) for c in result.order.tolist()] == stated_discovery_order(free, (0, 0), goal, alpha)
+        assert figure1.discovery_grid(result, free.shape)[-1, -1] == goal_number
+    # The paper's figure numbers the goal 41: the difference is documented with its reasons.
+    assert figure1.PAPER_GOAL_NUMBER == 41
+    assert "The goal is discovered 45th against the paper's 41." in (PROJECT / "docs" / "how-it-works.md").read_text()
+    cells = figure1.solve(alpha=2).path   # a 4-connected walk over free cells
+    assert (np.abs(np.diff(cells, axis=0)).sum(axis=1) == 1).all() and free[cells[:, 1], cells[:, 0]].all()
 
 
 def test_grid_unreachable_goal_and_bad_arguments():
