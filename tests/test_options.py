@@ -125,3 +125,18 @@ def test_speed_in_metres_per_second_is_the_replay_s_speed(tmp_path):
     arrival = read_recording(out)["/map/robot"]["timelines"]["sim_time"][-1] * 1e-9
     assert arrival == pytest.approx(path_length(final) * 0.05 / 2.0, abs=1e-6)   # metres / (m/s); lab.yaml: 0.05 m/px
     assert load_map("maps/lab.yaml").resolution == 0.05
+
+
+def test_the_planner_options_of_the_command_line_reach_the_run(block_map, tmp_path):
+    from rrd import component
+
+    out = tmp_path / "o.rrd"
+    done = run_app("--map", block_map, "--stop", "first", "--monotone", "--seed-fraction", 0, "--no-grow-beta",
+                   "--beta-max", 9, "--beta", 4, "--no-legs", "--generations", 3, "--population", 10, "--out", out,
+                   "--quiet")
+    assert done.returncode in (0, 1), done.stderr
+    text = component(out, "/config", "TextDocument:text")[0][0]
+    config = json.loads(text.split("```json\n")[1].split("\n```")[0])
+    assert (config["stop"], config["monotone"], config["seed_fraction"]) == ("first", True, 0.0)
+    assert (config["grow_beta"], config["beta_max"], config["legs"]) == (False, 9, False)
+    assert config["effective"] == {"beta": 4, "generations": 3, "population": 10, "leg_wise": False}   # not grown
