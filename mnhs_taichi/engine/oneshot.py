@@ -43,14 +43,13 @@ class SearchPlanner:
         each joined by a segment inside its own cell, checked with the rest by ``accepts``."""
         if len(path) == 0:
             return path, None
-        ends = [(self.problem.source, path[0]), (self.problem.target, path[-1])]
-        if all(np.array_equal(point, end) for point, end in ends):
+        source, target = self.problem.source, self.problem.target
+        head = [] if np.array_equal(source, path[0]) else [source]
+        tail = [] if np.array_equal(target, path[-1]) else [target]
+        if not head and not tail:
             return path, None
-        head = [self.problem.source] if not np.array_equal(*ends[0]) else []
-        tail = [self.problem.target] if not np.array_equal(*ends[1]) else []
-        return (np.concatenate([np.reshape(head, (-1, 2)), path, np.reshape(tail, (-1, 2))]),
-                f"the {self.config.planner} planner searched between cell centres; its path is joined to the "
-                "endpoints off them")
+        return (np.vstack([*head, path, *tail]), f"the {self.config.planner} planner searched between cell "
+                "centres; its path is joined to the endpoints off them")
 
     def run(self, should_stop=None) -> PlanResult:
         """Search once; ``should_stop`` is polled during the search (status INTERRUPTED)."""

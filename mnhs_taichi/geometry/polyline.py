@@ -1,5 +1,5 @@
 """A polyline (K, 2) px read by arc length: the arc length at each vertex, and the points at given
-arc lengths (straight between vertices)."""
+arc lengths (straight between vertices); the segment nearest to a point."""
 
 import numpy as np
 
@@ -16,3 +16,13 @@ def points_at(polyline: np.ndarray, distances, along: np.ndarray | None = None) 
     along = arc_lengths(polyline) if along is None else along
     return np.stack([np.interp(distances, along, polyline[:, 0]), np.interp(distances, along, polyline[:, 1])],
                     axis=-1)
+
+
+def nearest_segment(polyline: np.ndarray, point) -> tuple[int, float]:
+    """``(i, gap)``: the segment ``polyline[i]``-``polyline[i + 1]`` that passes nearest to ``point``
+    (x, y) px (the first of equals), and its distance px. Needs two vertices or more."""
+    a, d = polyline[:-1], np.diff(polyline, axis=0)
+    t = np.clip(np.einsum("ij,ij->i", point - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0.0, 1.0)
+    gap = np.hypot(*(a + t[:, None] * d - point).T)
+    i = int(np.argmin(gap))
+    return i, float(gap[i])

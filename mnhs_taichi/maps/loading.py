@@ -107,12 +107,12 @@ class GridMap:
         return self.resolution
 
 
-def locate(path: str | Path) -> Path:
-    """``path`` as given, or, for a bare file name that is not in the current folder, the example map
-    of that name in the project's ``maps/`` (``--map maze.png``)."""
+def locate(path: str | Path, folder: Path = MAPS) -> Path:
+    """``path`` as given, or, for a bare file name that is not in the current folder, the shipped file
+    of that name in ``folder``: the example maps (``--map maze.png``), or their ``scenarios``."""
     path = Path(path)
-    if not path.exists() and not path.is_absolute() and len(path.parts) == 1 and (MAPS / path).exists():
-        return MAPS / path
+    if not path.exists() and not path.is_absolute() and len(path.parts) == 1 and (folder / path).exists():
+        return folder / path
     return path
 
 

@@ -10,6 +10,7 @@ the whole is checked exactly (``Problem.accepts``) before it is returned.
 import numpy as np
 
 from mnhs_taichi.geometry import validate_path
+from mnhs_taichi.geometry.polyline import nearest_segment
 from mnhs_taichi.maps.grid import cell_centre
 from mnhs_taichi.search.mnhs import mnhs_grid
 
@@ -21,10 +22,7 @@ def ahead_of(plan: np.ndarray, source: np.ndarray) -> np.ndarray:
     nearest to it."""
     if len(plan) < 2:
         return np.vstack([source, plan[-1:]])
-    a, d = plan[:-1], np.diff(plan, axis=0)
-    t = np.clip(np.einsum("ij,ij->i", source - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0.0, 1.0)
-    nearest = int(np.argmin(np.hypot(*(a + t[:, None] * d - source).T)))
-    return np.vstack([source, plan[nearest + 1:]])
+    return np.vstack([source, plan[nearest_segment(plan, source)[0] + 1:]])
 
 
 def repair(problem, plan: np.ndarray | None) -> np.ndarray | None:

@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from mnhs_taichi.engine.planner import Planner
+from mnhs_taichi.geometry.polyline import nearest_segment
 from mnhs_taichi.maps.grid import cell_centre
 from mnhs_taichi.search.mnhs import mnhs_grid
 from mnhs_taichi.sim.config import SimConfig
@@ -36,19 +37,15 @@ def detours(plan: np.ndarray, zone: Sensed, radius: float, most: int = SimConfig
     each, the plan with four waypoints added where it crosses, two on either side of the zone, so
     that MNHS on the individual's graph can take whichever side is free."""
     out = []
-    a, d = plan[:-1], np.diff(plan, axis=0)
-    length2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-12)
     for k in np.argsort(np.hypot(*(zone.centre - plan[0]).T)):
         if len(out) == most:
             break
         reach = zone.rho[k] + radius + float(np.hypot(*zone.half[k])) + 2.0
-        t = np.clip(np.einsum("ij,ij->i", zone.centre[k] - a, d) / length2, 0.0, 1.0)
-        nearest = a + t[:, None] * d
-        gap = np.hypot(*(nearest - zone.centre[k]).T)
-        i = int(np.argmin(gap))
-        if gap[i] >= reach:
+        i, gap = nearest_segment(plan, zone.centre[k])
+        if gap >= reach:
             continue
-        along_piece = d[i] / math.sqrt(length2[i])
+        piece = plan[i + 1] - plan[i]
+        along_piece = piece / math.sqrt(max(float(piece @ piece), 1e-12))
         normal = np.array([-along_piece[1], along_piece[0]])
         sides = [zone.centre[k] + side * reach * normal + step * reach * along_piece
                  for side in (1.0, -1.0) for step in (-1.0, 1.0)]

@@ -177,18 +177,12 @@ def _obstacle(entry, k: int) -> Obstacle:
                     mode=mode, phase=float(_number(entry, "phase", where, default=0.0)), **extra)
 
 
-def _shipped(path: Path) -> Path:
-    """``path``, or for a bare name not in the current folder, the shipped scenario of that name."""
-    from mnhs_taichi.maps import MAPS
-
-    shipped = MAPS / "scenarios" / path
-    return shipped if len(path.parts) == 1 and not path.exists() and shipped.is_file() else path
-
-
 def load_scenario(path: str | Path) -> Scenario:
     """Read and check a scenario file; :class:`ScenarioError` ("<file>: <field>: <problem>") when
     it is missing, not TOML, or a field is missing, of the wrong kind or out of range."""
-    path = _shipped(Path(path))
+    from mnhs_taichi.maps import MAPS, locate
+
+    path = locate(path, MAPS / "scenarios")   # a bare name: a shipped scenario
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
