@@ -1,7 +1,7 @@
 """Make the example maps in this folder. Deterministic: running it again writes identical files.
 
     python maps/generate.py               # writes maps/*.png, maps/lab.pgm and maps/lab.yaml
-    python maps/generate.py --scenarios   # and scenarios/crowd100.toml and scenarios/city.toml
+    python maps/generate.py --scenarios   # and scenarios/crowd100.toml, crowd1000.toml and city.toml
 
 Black (0) = obstacle, white (255) = free. All are 1000 px wide; the start is the free cell nearest
 the top-left corner and the goal the one nearest the bottom-right, as in the paper (section VI).
@@ -133,21 +133,22 @@ def all_maps() -> dict[str, np.ndarray]:
     return maps
 
 
-def crowd_scenario(count: int = 100, seed: int = 100) -> str:
-    """``scenarios/crowd100.toml``: ``count`` walkers on complex_1, each back and forth along a
-    straight stretch of free floor (clear of the rectangles by its radius), none near the start."""
+def crowd_scenario(count: int = 100, seed: int = 100, radii: tuple[int, int] = (8, 15), robot: float = 5.0) -> str:
+    """``scenarios/crowd100.toml`` (and ``crowd1000.toml``): ``count`` walkers on complex_1, radius
+    ``radii[0]`` to ``radii[1] - 1`` px, each back and forth along a straight stretch of free floor
+    (clear of the rectangles by its radius), none near the start; the robot's radius ``robot`` px."""
     from mnhs_taichi import Problem
     from mnhs_taichi.geometry import validate_path
 
     rng = np.random.default_rng(seed)
     free = rectangles_map(RECTANGLES["complex_1"]) >= 128
-    lines = ["# A hundred people on complex_1, each walking back and forth along a stretch of free floor",
+    lines = [f"# {count} people on complex_1, each walking back and forth along a stretch of free floor",
              f"# (made by python maps/generate.py --scenarios, seed {seed}).",
              'map = "complex_1.png"', "start = [20, 20]", "goal = [979, 979]", "",
-             "[robot]", "radius = 5.0", "speed = 150.0", "", "[sim]", "dt = 0.05", "time_limit = 60.0", "seed = 0"]
+             "[robot]", f"radius = {robot:.1f}", "speed = 150.0", "", "[sim]", "dt = 0.05", "time_limit = 60.0", "seed = 0"]
     grown = {}
     while count:
-        radius = float(rng.integers(8, 15))
+        radius = float(rng.integers(*radii))
         grown.setdefault(radius, Problem.build(free, radius).grown)
         a, b = rng.uniform(0, SIZE, 2), rng.uniform(0, SIZE, 2)
         if np.hypot(*(b - a)) < 80 or min(np.hypot(*(a - 20)), np.hypot(*(b - 20))) < 120:
@@ -210,7 +211,8 @@ def scenarios(folder: Path) -> None:
     import mnhs_taichi
 
     mnhs_taichi.init("cpu")
-    for name, text in (("crowd100", crowd_scenario()), ("city", city_scenario())):
+    made = (("crowd100", crowd_scenario()), ("crowd1000", crowd_scenario(1000, 1000, (2, 4), 3.0)), ("city", city_scenario()))
+    for name, text in made:
         (folder / "scenarios" / f"{name}.toml").write_text(text)
         print(f"{folder / 'scenarios' / name}.toml")
 

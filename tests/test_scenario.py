@@ -84,7 +84,7 @@ def test_a_bad_field_is_named_in_one_line(tmp_path, edit, field):
     assert message.startswith(f"{path}: {field}") and "\n" not in message
 
 
-@pytest.mark.parametrize("name", ["crossing", "door", "crowd", "berlin"])
+@pytest.mark.parametrize("name", ["crossing", "door", "crowd", "berlin", "corridor", "crowd100", "crowd1000", "city"])
 def test_the_shipped_scenarios_load_on_their_maps(name):
     from conftest import PROJECT
 

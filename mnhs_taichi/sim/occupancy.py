@@ -3,9 +3,13 @@ robot radius once, exactly, with its clearance field) with each re-plan's obstac
 
 import math
 
+import cv2
 import numpy as np
 
 from mnhs_taichi.sim.world import Sensed
+
+
+BLOCK = 4   # cells per side of the coarse grid that bounds the clearance field near the zones
 
 
 class Occupancy:
@@ -31,36 +35,101 @@ class Occupancy:
         would (a blocked square lies within the zone grown by its diagonal). Zone cells within
         ``keep_clear`` px of the robot ``position`` are left free (there the controller keeps the
         robot clear), and so are the robot's own cell and its neighbours in ``grown``: every plan is
-        checked exactly against ``free`` with the radius anyway."""
-        free, grown = self.static.copy(), self.static_grown.copy()
-        field = self.static_clearance.copy()
-        height, width = free.shape
+        checked exactly against ``free`` with the radius anyway.
+
+        No loop over the zones: each zone's cells in one row are a run of columns (:func:`runs`), and
+        the runs of all zones are painted at once (:func:`paint`)."""
         position = np.asarray(position, dtype=np.float64)
-        clear_free, clear_grown = self.keep_clear, self.keep_clear - self.radius - 2.0
-        for centre, half, rho in zip(zone.centre, zone.half, zone.rho):
-            reach = rho + self.radius + math.sqrt(2.0)   # the zone in ``grown``; ``rho`` in ``free``
-            pad = reach + 1.0 + self.cap
-            x0, y0 = np.floor(centre - half - pad).astype(int)
-            x1, y1 = np.ceil(centre + half + pad).astype(int)
-            x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, width), min(y1, height)
-            if x0 >= x1 or y0 >= y1:
-                continue
-            window = np.s_[y0:y1, x0:x1]
-            xs, ys = np.arange(x0, x1, dtype=np.float32) + 0.5, np.arange(y0, y1, dtype=np.float32) + 0.5
-            dx = np.maximum(np.abs(xs - centre[0]) - half[0], 0.0)   # cell centre to the zone's core box
-            dy = np.maximum(np.abs(ys - centre[1]) - half[1], 0.0)
-            # A cell's square meets a zone when the square's nearest point is within its reach.
-            to_square = np.square(np.maximum(dx - 0.5, 0.0))[None, :] + np.square(np.maximum(dy - 0.5, 0.0))[:, None]
-            blocks_free, blocks_grown = to_square < rho * rho, to_square < reach * reach
-            near = np.square(xs - position[0])[None, :] + np.square(ys - position[1])[:, None]
-            if near.min() <= clear_free * clear_free:
-                blocks_free &= near > clear_free * clear_free
-                blocks_grown &= near > max(clear_grown, 0.0) ** 2
-            free[window] &= ~blocks_free
-            grown[window] &= ~blocks_grown
-            # Blocked centres of ``grown`` lie within reach + 0.71 of the core.
-            to_core = np.sqrt(np.square(dx)[None, :] + np.square(dy)[:, None])
-            np.minimum(field[window], np.maximum(to_core - (reach + 0.75), 0.0), out=field[window])
+        shape = self.static.shape
+        free = self.static & ~spared(paint(runs(zone, zone.rho, shape), shape), position, self.keep_clear)
+        reach = runs(zone, zone.rho + self.radius + math.sqrt(2.0), shape)
+        grown = self.static_grown & ~spared(paint(reach, shape), position, max(self.keep_clear - self.radius - 2.0, 0.0))
         x, y = int(position[0]), int(position[1])
         grown[max(y - 1, 0):y + 2, max(x - 1, 0):x + 2] = self.static[max(y - 1, 0):y + 2, max(x - 1, 0):x + 2]
+        field = self.static_clearance.copy()
+        if len(zone):
+            rows, bound = gap_bound(reach, shape, self.cap)
+            np.minimum(field[rows], bound, out=bound)
+            field[rows] = bound
         return free, grown, field
+
+
+Runs = tuple[np.ndarray, np.ndarray, np.ndarray]   # (row, first column, column after the last), one per run
+
+
+def runs(shapes: Sensed, reach: np.ndarray, shape: tuple[int, int]) -> Runs:
+    """The cells of an (H, W) grid whose square comes nearer than ``reach`` (one per shape) to a
+    rounded box of ``shapes`` (its core box; ``reach`` replaces its ``rho``), as runs of columns.
+
+    The square of cell (x, y) comes within ``reach`` of a core box of half size (hx, hy) at (cx, cy)
+    when the distance from the cell's centre to the box grown by half a cell is under ``reach``: in
+    row y that holds for the centres with |x + 0.5 - cx| < hx + 0.5 + sqrt(reach^2 - e^2), e the
+    row's distance to the grown box, one run of columns."""
+    height, width = shape
+    if not len(shapes):
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    cx, cy = shapes.centre[:, 0], shapes.centre[:, 1]
+    hx, hy = shapes.half[:, 0], shapes.half[:, 1]
+    top = np.floor(cy - hy - reach - 1.0).astype(np.int64)
+    span = int(np.ceil(2.0 * (hy + reach).max())) + 3
+    rows = top[:, None] + np.arange(span)[None, :]                         # (N, span)
+    e = np.maximum(np.abs(rows + 0.5 - cy[:, None]) - hy[:, None] - 0.5, 0.0)
+    room = np.square(reach)[:, None] - np.square(e)
+    keep = (room > 0) & (rows >= 0) & (rows < height)
+    half_width = (hx[:, None] + 0.5 + np.sqrt(np.where(keep, room, 0.0)))[keep]
+    centre = np.broadcast_to(cx[:, None], rows.shape)[keep]
+    first = np.clip(np.floor(centre - half_width - 0.5).astype(np.int64) + 1, 0, width)
+    end = np.clip(np.ceil(centre + half_width - 0.5).astype(np.int64), 0, width)
+    row, some = rows[keep], first < end
+    return row[some], first[some], end[some]
+
+
+def paint(cells: Runs, shape: tuple[int, int]) -> np.ndarray:
+    """(H, W) bool, True on the ``cells``. Each run adds one at its first column and takes one away
+    after its last; the sum along each row (OpenCV's integral image, exact in float32 below 2^24
+    runs) is then positive on the runs' cells. Only the rows with a run are summed."""
+    height, width = shape
+    row, first, end = cells
+    out = np.zeros(shape, dtype=bool)
+    if not len(row):
+        return out
+    touched = np.zeros(height, dtype=bool)
+    touched[row] = True
+    rows = np.flatnonzero(touched)
+    at = (np.cumsum(touched) - 1)[row] * (width + 1)
+    weights = np.concatenate([np.ones(len(row)), np.full(len(row), -1.0)])
+    marks = np.bincount(np.concatenate([at + first, at + end]), weights, minlength=len(rows) * (width + 1))
+    total = cv2.integral(marks.astype(np.float32).reshape(len(rows), width + 1), sdepth=cv2.CV_32F)
+    out[rows] = (total[1:, 1:width + 1] - total[:-1, 1:width + 1]) > 0.5
+    return out
+
+
+def spared(blocked: np.ndarray, position: np.ndarray, within: float) -> np.ndarray:
+    """``blocked`` with the cells whose centres lie within ``within`` px of ``position`` cleared."""
+    height, width = blocked.shape
+    x0, y0 = max(math.floor(position[0] - within), 0), max(math.floor(position[1] - within), 0)
+    x1, y1 = min(math.ceil(position[0] + within) + 1, width), min(math.ceil(position[1] + within) + 1, height)
+    if x0 < x1 and y0 < y1:
+        xs, ys = np.arange(x0, x1) + 0.5 - position[0], np.arange(y0, y1) + 0.5 - position[1]
+        blocked[y0:y1, x0:x1] &= np.square(xs)[None, :] + np.square(ys)[:, None] > within * within
+    return blocked
+
+
+def gap_bound(cells: Runs, shape: tuple[int, int], cap: float, block: int = BLOCK) -> tuple[np.ndarray, np.ndarray]:
+    """A lower bound of each cell centre's distance to the nearest of ``cells``' cell centres, from
+    the exact distance transform of a grid ``block`` times coarser: ``(rows, bound)``, the bound
+    (len(rows), W) float32 on the rows that come within ``cap`` px of a cell (elsewhere it is over
+    ``cap``).
+
+    A cell centre lies within (block - 1) / sqrt 2 of its block's centre, so two centres in blocks
+    whose centres are D blocks apart are at least block D - (block - 1) sqrt 2 apart."""
+    height, width = shape
+    row, first, end = cells
+    coarse = (-(-height // block), -(-width // block))
+    near = paint((row // block, first // block, (end - 1) // block + 1), coarse)
+    distance = cv2.distanceTransform((~near).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    bound = np.maximum(block * distance - (block - 1) * math.sqrt(2.0), 0.0)
+    rows = np.flatnonzero((bound < cap).any(axis=1))
+    fine = cv2.resize(bound[rows], (coarse[1] * block, len(rows) * block), interpolation=cv2.INTER_NEAREST)
+    fine_rows = (rows[:, None] * block + np.arange(block)[None, :]).ravel()
+    return fine_rows[fine_rows < height], fine[fine_rows < height, :width]

@@ -68,19 +68,24 @@ class Traffic:
 def zones(sensed: Sensed, horizon: float, margin: float) -> Sensed:
     """Where each obstacle will be over the next ``horizon`` s if it holds its velocity, as still
     shapes: copies of it at points along that sweep, spaced by at most its inscribed radius and each
-    grown by half a spacing (and ``margin`` px), so together they cover the swept shape."""
-    rows = []
-    for k in range(len(sensed)):
-        sweep = sensed.velocity[k] * horizon
-        length = float(np.hypot(*sweep))
-        inner = max(sensed.rho[k] + float(sensed.half[k].min()), 2.0)
-        count = 1 + math.ceil(length / inner) if length > 0 else 1
-        for f in np.linspace(0.0, 1.0, count) if count > 1 else [0.0]:
-            rows.append((sensed.centre[k] + f * sweep, sensed.half[k],
-                         sensed.rho[k] + margin + (length / (count - 1) / 2.0 if count > 1 else 0.0), sensed.speed[k]))
-    return Sensed(centre=np.array([r[0] for r in rows]).reshape(-1, 2), velocity=np.zeros((len(rows), 2)),
-                  half=np.array([r[1] for r in rows]).reshape(-1, 2), rho=np.array([r[2] for r in rows], dtype=float),
-                  speed=np.array([r[3] for r in rows], dtype=float))
+    grown by half a spacing (and ``margin`` px), so together they cover the swept shape.
+
+    One set of array operations for every obstacle at once (a crowd of a thousand costs a few ms);
+    copy i of an obstacle with ``count`` copies sits at the share i / (count - 1) of its sweep, as
+    ``np.linspace`` places it."""
+    sweep = sensed.velocity * horizon
+    length = np.hypot(sweep[:, 0], sweep[:, 1])
+    inner = np.maximum(sensed.rho + sensed.half.min(axis=1, initial=np.inf), 2.0)
+    count = np.where(length > 0, 1 + np.ceil(length / inner), 1).astype(np.int64)
+    gaps = np.maximum(count - 1, 1)
+    owner = np.repeat(np.arange(len(sensed)), count)
+    index = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count)
+    share = np.where(index == count[owner] - 1, 1.0, index * (1.0 / gaps[owner]))
+    share[count[owner] == 1] = 0.0
+    grow = np.where(count > 1, length / gaps / 2.0, 0.0)
+    return Sensed(centre=sensed.centre[owner] + share[:, None] * sweep[owner], velocity=np.zeros((len(owner), 2)),
+                  half=sensed.half[owner].reshape(-1, 2), rho=(sensed.rho + margin + grow)[owner].astype(float),
+                  speed=sensed.speed[owner].astype(float))
 
 
 def first_contact_with(sensed: Sensed, pieces, radius: float, grow=0.0, still: bool = False) -> float:

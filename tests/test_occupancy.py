@@ -1,0 +1,105 @@
+"""The re-planner's grids for a crowd (``sim/occupancy.py``, ``sim/world.zones``), vectorised over
+every obstacle, against plain per-cell and per-obstacle references."""
+
+import math
+
+import numpy as np
+import pytest
+
+from mnhs_taichi.maps.grid import clearance
+from mnhs_taichi.problem import Problem
+from mnhs_taichi.sim.occupancy import Occupancy, paint
+from mnhs_taichi.sim.world import Sensed, zones
+
+CAP = 16.0
+
+
+def crowd(rng, count: int, width: int, height: int) -> Sensed:
+    """Discs and boxes, some still, some leaving the map."""
+    box = rng.random(count) < 0.3
+    moving = rng.random(count) < 0.7
+    return Sensed(centre=rng.uniform(-10, [width + 10, height + 10], (count, 2)),
+                  velocity=np.where(moving[:, None], rng.normal(0, 40, (count, 2)), 0.0),
+                  half=np.where(box[:, None], rng.uniform(0.5, 8, (count, 2)), 0.0),
+                  rho=np.where(box, 0.0, rng.uniform(1, 12, count)), speed=rng.uniform(0, 60, count))
+
+
+def plain_zones(sensed: Sensed, horizon: float, margin: float) -> list[tuple]:
+    """zones(), one obstacle at a time: copies along the sweep at np.linspace's shares, spaced by at
+    most the inscribed radius (2 px at least), each grown by half a spacing and the margin."""
+    rows = []
+    for k in range(len(sensed)):
+        sweep = sensed.velocity[k] * horizon
+        length = float(np.hypot(*sweep))
+        inner = max(sensed.rho[k] + float(sensed.half[k].min()), 2.0)
+        count = 1 + math.ceil(length / inner) if length > 0 else 1
+        grow = length / (count - 1) / 2.0 if count > 1 else 0.0
+        for share in (np.linspace(0.0, 1.0, count) if count > 1 else [0.0]):
+            rows.append((*(sensed.centre[k] + share * sweep), *sensed.half[k], sensed.rho[k] + margin + grow))
+    return rows
+
+
+def plain_cells(shape, zone: Sensed, extra: float) -> np.ndarray:
+    """The cells whose unit square comes nearer than rho + ``extra`` to a zone's core box, square by
+    square: the gap between two axis-aligned boxes, axis by axis."""
+    height, width = shape
+    x, y = np.meshgrid(np.arange(width, dtype=np.float64), np.arange(height, dtype=np.float64))
+    out = np.zeros(shape, dtype=bool)
+    for (cx, cy), (hx, hy), rho in zip(zone.centre, zone.half, zone.rho):
+        gap_x = np.maximum(np.maximum((cx - hx) - (x + 1.0), x - (cx + hx)), 0.0)
+        gap_y = np.maximum(np.maximum((cy - hy) - (y + 1.0), y - (cy + hy)), 0.0)
+        out |= np.hypot(gap_x, gap_y) < rho + extra
+    return out
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_zones_of_a_crowd_are_the_plain_copies_bit_for_bit(seed):
+    rng = np.random.default_rng(seed)
+    sensed = crowd(rng, 60, 300, 200)
+    zone = zones(sensed, 0.25, 1.0)
+    rows = np.array([(*c, *h, r) for c, h, r in zip(zone.centre, zone.half, zone.rho)])
+    assert np.array_equal(rows, np.array(plain_zones(sensed, 0.25, 1.0)))
+    assert not zone.velocity.any() and len(zones(crowd(rng, 0, 10, 10), 0.25, 1.0)) == 0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_crowd_grids_are_the_per_cell_rule(seed):
+    rng = np.random.default_rng(10 + seed)
+    height, width = 120, 220
+    static = np.ones((height, width), dtype=bool)
+    static[30:45, 20:70] = False
+    radius, keep_clear = 2.5, 9.0
+    occupancy = Occupancy(Problem.build(static, radius, (5, 5)), keep_clear=keep_clear, cap=CAP)
+    zone = zones(crowd(rng, 15, width, height), 0.25, 1.0)
+    position = np.array([70.3, 60.8])
+    free, grown, field = occupancy.at(zone, position)
+
+    xs, ys = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
+    near = np.hypot(xs - position[0], ys - position[1])
+    in_free = plain_cells(static.shape, zone, 0.0) & (near > keep_clear)
+    in_grown = plain_cells(static.shape, zone, radius + math.sqrt(2.0)) & (near > keep_clear - radius - 2.0)
+    expected_grown = occupancy.static_grown & ~in_grown
+    x, y = int(position[0]), int(position[1])
+    expected_grown[y - 1:y + 2, x - 1:x + 2] = static[y - 1:y + 2, x - 1:x + 2]
+    assert np.array_equal(free, static & ~in_free)
+    assert np.array_equal(grown, expected_grown)
+    assert in_free.sum() > 500 and (near <= keep_clear).any()   # the case is not empty
+    # The field is a lower bound of the exact clearance of ``grown``, and exact where no zone is near.
+    exact = np.minimum(clearance(grown), CAP)
+    assert np.all(field <= exact + 1e-4)
+    far = ~plain_cells(static.shape, zone, radius + math.sqrt(2.0) + CAP + 12.0)
+    assert far.any() and np.array_equal(field[far], occupancy.static_clearance[far])
+
+
+def test_painting_runs_counts_overlaps_and_repeats():
+    rng = np.random.default_rng(5)
+    shape = (40, 70)
+    row = rng.integers(0, 40, 3000)
+    first = rng.integers(0, 70, 3000)
+    end = np.minimum(first + rng.integers(1, 12, 3000), 70)
+    row, first, end = np.r_[row, row[:50]], np.r_[first, first[:50]], np.r_[end, end[:50]]   # repeated runs
+    expected = np.zeros(shape, dtype=bool)
+    for r, a, b in zip(row, first, end):
+        expected[r, a:b] = True
+    assert np.array_equal(paint((row, first, end), shape), expected)
+    assert not paint((row[:0], first[:0], end[:0]), shape).any()
