@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from references import octile_dijkstra
 
-from mnhs_taichi import PlannerConfig, Problem
+from mnhs_taichi import PlannerConfig, Problem, plan
 from mnhs_taichi.geometry import path_length
 from mnhs_taichi.oracles.rectangles import any_angle_optimum
 from mnhs_taichi.sim.config import SimConfig
@@ -86,3 +86,36 @@ def test_the_warm_replanner_answers_with_the_repair_when_its_ea_has_nothing():
                   rho=np.zeros(1), speed=np.zeros(1))
     again = warm.again(moved, plan, zone)
     assert again is not None and moved.accepts(again) and again[:, 1].min() < 14
+
+
+def test_the_grid_baseline_is_the_grid_optimum_pulled_taut():
+    """The "grid" re-planner (a robot stack's global planner re-run every cycle): never longer than
+    the independent grid Dijkstra's optimum, never shorter than the exact any-angle one, nearly as
+    short as that on the whole, and None exactly when the grid has no way."""
+    from mnhs_taichi.sim.replanners import Grid
+
+    rng = np.random.default_rng(8)
+    found = 0
+    pulled, grid = [], []
+    for _ in range(30):
+        free = np.ones((40, 60), dtype=bool)
+        for _ in range(6):
+            x, y = rng.integers(5, 52), rng.integers(0, 34)
+            free[y:y + rng.integers(3, 12), x:x + rng.integers(2, 6)] = False
+        free[20, 2] = free[20, 57] = True
+        problem = Problem.build(free, 0.0, (2, 20), (57, 20))
+        path = Grid._search(problem)
+        grid_cost = octile_dijkstra(problem.grown, (2, 20), (57, 20))
+        if math.isinf(grid_cost):
+            assert path is None
+            continue
+        found += 1
+        assert path is not None and problem.accepts(path)
+        optimum = plan(free, (2, 20), (57, 20), PlannerConfig(planner="exact")).length
+        assert optimum - 1e-6 <= path_length(path) <= grid_cost + 1e-9
+        pulled.append(path_length(path) / optimum)
+        grid.append(grid_cost / optimum)
+    assert found > 10 and np.mean(pulled) - 1 < 0.3 * (np.mean(grid) - 1)   # here 0.9 % against 3.5 %
+    shut = np.ones((40, 60), dtype=bool)
+    shut[:, 30] = False
+    assert Grid._search(Problem.build(shut, 0.0, (2, 20), (57, 20))) is None

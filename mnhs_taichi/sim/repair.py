@@ -13,6 +13,7 @@ from mnhs_taichi.geometry import validate_path
 from mnhs_taichi.geometry.polyline import nearest_segment
 from mnhs_taichi.maps.grid import cell_centre
 from mnhs_taichi.search.mnhs import mnhs_grid
+from mnhs_taichi.sight import TaichiSight
 
 MARGINS = (24.0, 96.0)   # px around the blocked stretch, before the whole map
 
@@ -48,7 +49,7 @@ def repair(problem, plan: np.ndarray | None) -> np.ndarray | None:
         detour = _search(grown, route[first], route[last], stretch, margin)
         if detour is None:
             continue
-        path = np.vstack([route[:first + 1], _taut(problem, np.vstack([route[first], detour, route[last]])),
+        path = np.vstack([route[:first + 1], taut(problem, np.vstack([route[first], detour, route[last]])),
                           route[last:]])
         path = path[np.r_[True, np.any(np.diff(path, axis=0) != 0, axis=1)]]   # no repeated points
         if problem.accepts(path):
@@ -83,19 +84,20 @@ def _search(grown: np.ndarray, a, b, stretch: np.ndarray, margin: float | None) 
     return cell_centre(found.path) + (x0, y0) if found.found else None
 
 
-def _taut(problem, points: np.ndarray) -> np.ndarray:
-    """``points`` with every waypoint dropped that the exact check lets the path skip, greedily from
-    the first: from each kept point, the farthest point it sees, by doubling then halving."""
+def taut(problem, points: np.ndarray) -> np.ndarray:
+    """``points`` with every waypoint dropped that the path can skip, greedily from the first: from
+    each kept point, the farthest later point in sight. The Taichi line of sight looks at all the
+    later points in one launch; the exact check then confirms the farthest (or the next one)."""
+    sight = TaichiSight.for_problem(problem)
     kept, anchor, last = [points[0]], 0, len(points) - 1
     while anchor < last:
-        step, reach = 1, anchor + 1
-        while reach + step <= last and _sees(problem, points[[anchor, reach + step]]):
-            reach += step
-            step *= 2
-        while step > 1:
-            step //= 2
-            if reach + step <= last and _sees(problem, points[[anchor, reach + step]]):
-                reach += step
+        ahead = points[anchor + 1:]
+        seen = np.flatnonzero(sight.segments(np.broadcast_to(points[anchor], ahead.shape), ahead))
+        reach = anchor + 1
+        for k in seen[::-1]:
+            if k == 0 or _sees(problem, points[[anchor, anchor + 1 + k]]):
+                reach = anchor + 1 + int(k)
+                break
         kept.append(points[reach])
         anchor = reach
     return np.asarray(kept)

@@ -10,8 +10,9 @@
   as many while it still has a plan to drive), one searches for a seed path as a new run would.
 - ``"scratch"`` (:class:`Scratch`): a new Planner at every re-plan, seeded and refined, as for a new
   problem.
-- ``"grid"`` (:class:`Grid`): 8-connected grid A* (MNHS, alpha = 1) from the robot's cell (the
-  repeated-A* baseline).
+- ``"grid"`` (:class:`Grid`): the compiled 8-connected grid A* (MNHS, alpha = 1) from the robot's
+  cell, its path pulled taut (``repair.taut``): what a robot stack's global planner re-run every
+  cycle gives (the repeated-A* baseline).
 
 Every plan a re-planner returns has passed the problem's exact check (``Problem.accepts``: the
 static map and the zones, with the robot radius).
@@ -26,7 +27,7 @@ from mnhs_taichi.geometry.polyline import nearest_segment
 from mnhs_taichi.maps.grid import cell_centre
 from mnhs_taichi.search.mnhs import mnhs_grid
 from mnhs_taichi.sim.config import SimConfig
-from mnhs_taichi.sim.repair import repair
+from mnhs_taichi.sim.repair import repair, taut
 from mnhs_taichi.sim.world import Sensed
 
 REPLANNERS = ("warm", "scratch", "grid")
@@ -131,6 +132,7 @@ class Grid(Replanner):
             return None
         centres = cell_centre(found.path)
         path = np.vstack([problem.source, centres[1:]]) if len(found.path) > 1 else np.vstack([problem.source, centres])
+        path = taut(problem, path)
         # The planners of the EA check their paths exactly; the grid search's is checked here.
         return path if problem.accepts(path) else None
 
