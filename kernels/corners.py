@@ -17,6 +17,8 @@ This module never starts Taichi: call ``mnhs_taichi.init()`` (or ``ti.init``) fi
 import numpy as np
 import taichi as ti
 
+from kernels.shadows import BINS, box_hidden, fill, point_hidden
+
 
 @ti.func
 def _blocked(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), x_major: ti.i32, v: ti.i64, u: ti.i64) -> ti.i32:
@@ -137,15 +139,18 @@ def _kernel_expand(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.ty
                    state: ti.types.ndarray(dtype=ti.f64, ndim=2), tile_h: ti.types.ndarray(dtype=ti.f64, ndim=1),
                    batch: ti.types.ndarray(dtype=ti.i64, ndim=2),
                    hits: ti.types.ndarray(dtype=ti.i64, ndim=2), steps: ti.types.ndarray(dtype=ti.f64, ndim=1),
-                   gx: ti.i64, gy: ti.i64, bound: ti.f64):
+                   shadow: ti.types.ndarray(dtype=ti.f64, ndim=2), gx: ti.i64, gy: ti.i64, bound: ti.f64):
     # nodes[c] = (x, y, sx, sy): doubled position and the direction to its obstacle cell ((0, 0) for
     # the start and goal), grouped by tile; tiles[t] = (x0, y0, x1, y1, first, split, mixed, end):
     # the bounding box of the tile's nodes and their index ranges (see below); state[c] = (h, g),
     # tile_h[t] the least h of the tile's nodes;
-    # batch[k] = (node, ax, ay): the nodes to expand and their arrival directions. Hit m is (k, c) =
-    # hits[m + 1] at distance steps[m]; hits[0, 0] counts them, kept or not.
+    # batch[k] = (node, ax, ay): the nodes to expand and their arrival directions, shadow[k] what the
+    # squares near node k hide (``shadows.py``). Hit m is (k, c) = hits[m + 1] at distance steps[m];
+    # hits[0, 0] counts them, kept or not.
     n_tiles = tiles.shape[0]
     hits[0, 0] = 0
+    for k in range(batch.shape[0]):
+        fill(grid, nodes, batch, shadow, k)
     for kt in range(batch.shape[0] * n_tiles):
         k = kt // n_tiles
         t = kt % n_tiles
@@ -161,7 +166,8 @@ def _kernel_expand(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.ty
         x1 = ti.cast(tiles[t, 2], ti.f64)
         y1 = ti.cast(tiles[t, 3], ti.f64)
         # Can any node of the tile lie on a path under the bound? (A lower bound, rounded down.)
-        reach = 0.5 * _box_gap(ti.cast(vx, ti.f64), ti.cast(vy, ti.f64), x0, y0, x1, y1) + ti.max(
+        gap = _box_gap(ti.cast(vx, ti.f64), ti.cast(vy, ti.f64), x0, y0, x1, y1)
+        reach = 0.5 * gap + ti.max(
             0.5 * _box_gap(ti.cast(gx, ti.f64), ti.cast(gy, ti.f64), x0, y0, x1, y1), tile_h[t])
         # Is any of the tile on the side the path turns to? (The cross product is linear: its
         # largest value over the box is at a box corner.)
@@ -180,26 +186,27 @@ def _kernel_expand(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.ty
             lo = tiles[t, 5]   # dx dy > 0 all over the box: sx sy < 0 only (and the start and goal)
         elif (tiles[t, 0] > vx and tiles[t, 3] < vy) or (tiles[t, 2] < vx and tiles[t, 1] > vy):
             hi = tiles[t, 6]   # dx dy < 0: sx sy > 0 only (and the start and goal)
-        if g_node + reach * (1.0 - 1e-12) < bound and turn > 0:
-            for c in range(ti.cast(lo, ti.i32), ti.cast(hi, ti.i32)):
-                dx = nodes[c, 0] - vx
-                dy = nodes[c, 1] - vy
-                # Tangent at c: both obstacle edges at c on one side of the line (the goal has none).
-                ok = (dx != 0 or dy != 0) and dx * dy * nodes[c, 2] * nodes[c, 3] <= 0
-                # Taut at node: the path turns around node's obstacle cell (the start has no arrival).
-                if ok and (ax != 0 or ay != 0):
-                    ok = (ax * dy - ay * dx) * side > 0
-                if ok:
-                    length = 0.5 * ti.sqrt(ti.cast(dx * dx + dy * dy, ti.f64))
-                    # (Taichi evaluates both sides of `and`: the walk needs an `if` of its own.)
-                    if g_node + length < state[c, 1] and g_node + length + state[c, 0] < bound:  # noqa: SIM102
-                        if _probes_free(grid, vx, vy, nodes[c, 0], nodes[c, 1]) == 1:  # noqa: SIM102
-                            if _func_sight(grid, clearance, vx, vy, nodes[c, 0], nodes[c, 1]) == 1:
-                                m = ti.atomic_add(hits[0, 0], 1)
-                                if m < steps.shape[0]:   # beyond: counted, not kept (the caller retries)
-                                    hits[m + 1, 0] = k
-                                    hits[m + 1, 1] = c
-                                    steps[m] = length
+        if g_node + reach * (1.0 - 1e-12) < bound and turn > 0 and lo < hi:  # noqa: SIM102
+            if box_hidden(shadow, k, vx, vy, tiles[t, 0], tiles[t, 1], tiles[t, 2], tiles[t, 3], gap) == 0:
+                for c in range(ti.cast(lo, ti.i32), ti.cast(hi, ti.i32)):
+                    dx = nodes[c, 0] - vx
+                    dy = nodes[c, 1] - vy
+                    # Tangent at c: both obstacle edges at c on one side of the line (the goal has none).
+                    ok = (dx != 0 or dy != 0) and dx * dy * nodes[c, 2] * nodes[c, 3] <= 0
+                    # Taut at node: the path turns around node's obstacle cell (the start has no arrival).
+                    if ok and (ax != 0 or ay != 0):
+                        ok = (ax * dy - ay * dx) * side > 0
+                    if ok:
+                        length = 0.5 * ti.sqrt(ti.cast(dx * dx + dy * dy, ti.f64))
+                        # (Taichi evaluates both sides of `and`: the walk needs an `if` of its own.)
+                        if g_node + length < state[c, 1] and g_node + length + state[c, 0] < bound:  # noqa: SIM102
+                            if point_hidden(shadow, k, dx, dy) == 0 and _probes_free(grid, vx, vy, nodes[c, 0], nodes[c, 1]) == 1:  # noqa: SIM102
+                                if _func_sight(grid, clearance, vx, vy, nodes[c, 0], nodes[c, 1]) == 1:
+                                    m = ti.atomic_add(hits[0, 0], 1)
+                                    if m < steps.shape[0]:   # beyond: counted, not kept (the caller retries)
+                                        hits[m + 1, 0] = k
+                                        hits[m + 1, 1] = c
+                                        steps[m] = length
 
 
 def _require_runtime() -> None:
@@ -245,8 +252,10 @@ def expand(grid, clearance, nodes, tiles, state, tile_h, batch, hits, steps, goa
     ``goal`` (``tile_h``: its least value in each tile). ``nodes`` grouped by :func:`tiles`; ``hits`` (K N + 1, 2) int64 and ``steps`` (K N)
     scratch (at least N + 1 and N long). Returns ``(k, c, length)`` arrays sorted by k, then c, or
     None when there were more hits than ``steps`` holds."""
-    _kernel_expand(grid, clearance, nodes, tiles, state, tile_h, np.ascontiguousarray(batch, dtype=np.int64), hits, steps,
-                   int(goal[0]), int(goal[1]), float(bound))
+    batch = np.ascontiguousarray(batch, dtype=np.int64)
+    shadow = np.empty((len(batch), BINS))
+    _kernel_expand(grid, clearance, nodes, tiles, state, tile_h, batch, hits, steps, shadow, int(goal[0]), int(goal[1]),
+                   float(bound))
     count = int(hits[0, 0])
     if count > len(steps):
         return None

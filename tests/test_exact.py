@@ -89,6 +89,27 @@ def test_integer_sight_equals_the_rational_reference(taichi_cpu):
     assert checked == 720 and 100 < blocked < 620   # both answers well represented
 
 
+def test_what_the_shadows_hide_is_blocked(taichi_cpu):
+    """The expansion skips what the squares near a node hide (``kernels/shadows.py``): every hidden
+    point must be out of sight by the rational reference, and the shadows must hide most of what is."""
+    from kernels import shadows
+
+    rng = np.random.default_rng(21)
+    hid = out_of_sight = 0
+    for trial in range(3):
+        free = random_grid(rng, (30, 30), 0.25)
+        graph = CornerGraph(free)
+        corners_px = graph.to_px(graph.corners)
+        for node in rng.choice(len(graph.corners), 3, replace=False):
+            others = rng.choice(np.delete(np.arange(len(graph.corners)), node), 40, replace=False)
+            got = shadows.hidden(graph.grid, graph.corners[node], graph.corners[others])
+            seen = np.array([reference_free(free, corners_px[node], corners_px[c]) for c in others])
+            assert not np.any(got & seen), corners_px[others][got & seen][:5]
+            hid += int(got.sum())
+            out_of_sight += int((~seen).sum())
+    assert hid > 0.6 * out_of_sight   # not a test that passes by hiding nothing
+
+
 ROWS = json.loads((MOVINGAI / "exact_optima.json").read_text())
 
 
