@@ -50,6 +50,8 @@ class PlannerConfig:
     legs: bool = _param(True, "evolve a route that needs more waypoints than beta leg by leg, so any route is "
                               "held (off: one graph per individual, beta grown up to beta-max)")
     refine: bool = _param(True, "pull the final path taut with exact checks")
+    polish: float = _param(16.0, "then take the exact optimum within this many px of it when shorter (the path "
+                                 "may pass obstacles on their other side; 0: off; needs refine)")
 
     def __post_init__(self):
         problems = validate_config(asdict(self))
@@ -96,9 +98,10 @@ def validate_config(values: dict) -> list[str]:
         out.append(f"elite must be in [0, population) = [0, {values['population']}), got {values['elite']}")
     for name in ("crossover", "mutation", "seed_fraction"):
         fraction(name)
-    radius = number("radius")
-    if radius is None or not 0.0 <= radius < math.inf:
-        out.append(f"radius must be a finite number >= 0, got {values['radius']!r}")
+    for name in ("radius", "polish"):
+        value = number(name)
+        if value is None or not 0.0 <= value < math.inf:
+            out.append(f"{name} must be a finite number >= 0, got {values[name]!r}")
     for name in ("monotone", "grow_beta", "refine", "legs"):
         boolean(name)
     choice("stop", STOPS)

@@ -55,14 +55,15 @@ class PathPool:
 
 
 def final_path(sight: Sight, ea_paths, fallbacks: list[np.ndarray], tighten: bool, timings: dict,
-               accept=None) -> tuple[np.ndarray | None, float]:
+               accept=None, polish=None) -> tuple[np.ndarray | None, float]:
     """The path to report and the EA's own length (nan when none of its paths passes).
 
     ``ea_paths`` (best first, may be lazy) are checked in turn until one passes the float64 check
     ``accept(path)`` (default: line of sight on ``sight.free``): that one is the EA's answer, and
     the rest are never made. Each passing candidate, the EA's and the ``fallbacks`` (a seed path),
-    is pulled taut when ``tighten``, and the shortest is reported. ``timings`` gains "validate" and
-    "refine" seconds.
+    is pulled taut when ``tighten`` (then handed to ``polish(path, accept)``, when given, which may
+    return a shorter path that ``accept`` has passed), and the shortest is reported. ``timings``
+    gains "validate" and "refine" seconds.
     """
     if accept is None:
         def accept(path):
@@ -81,6 +82,7 @@ def final_path(sight: Sight, ea_paths, fallbacks: list[np.ndarray], tighten: boo
         if tighten:
             t0 = time.perf_counter()
             path = refine(sight, path, accept=accept)   # a path ``accept`` has passed, at worst the input
+            path = path if polish is None else polish(path, accept)
             timings["refine"] = timings.get("refine", 0.0) + time.perf_counter() - t0
         if best is None or path_length(path) < path_length(best):
             best = path

@@ -10,6 +10,7 @@ pulled taut (``refine.py``), always passed by the problem's float64 check. Obser
 
 import math
 import time
+from functools import partial
 
 import numpy as np
 
@@ -21,6 +22,7 @@ from mnhs_taichi.events import GenerationRecord, PlanResult, PlanStatus, RunStar
 from mnhs_taichi.geometry import path_length
 from mnhs_taichi.maps.grid import NOT_CONNECTED
 from mnhs_taichi.problem import Problem
+from mnhs_taichi.polish import exact_band
 from mnhs_taichi.search.mnhs import SearchInterrupted
 from mnhs_taichi.sight import sight_factory
 
@@ -35,7 +37,7 @@ class Planner:
     ``rng``: an int seed or a ``numpy.random.Generator``. ``sight``: the line-of-sight seam
     (``sight.sight_factory``): None for the Taichi kernels, a backend object with ``pairs`` /
     ``segments`` (kept while the grid is its own, else asked for ``for_problem``), or a factory
-    ``problem -> backend``. ``observer``: see ``events.Observer``.
+    ``problem -> backend``. ``observer``: see ``events.Observer``. ``polish``: refinement's last step (None: none).
 
     Construction only checks the problem (``EndpointError``, ``ValueError``) and whether start and goal
     are connected (``reachable``; if not, the run ends at once with no path); the line of sight, the
@@ -43,7 +45,7 @@ class Planner:
     """
 
     def __init__(self, m, start=None, goal=None, config: PlannerConfig = PlannerConfig(), rng=0,
-                 sight=None, observer=None):
+                 sight=None, observer=None, polish=exact_band):
         if not isinstance(config, PlannerConfig):
             raise TypeError(f"config must be a PlannerConfig, got {type(config).__name__}")
         self.problem = m if isinstance(m, Problem) else Problem.build(m, config.radius, start, goal)
@@ -52,7 +54,7 @@ class Planner:
         self.map = self.problem.map
         self.config = config
         self.rng, self.seed = make_rng(rng)
-        self.observer = observer
+        self.observer, self.polish = observer, polish
         self._make_sight = sight_factory(sight)
         t0 = time.perf_counter()
         self.reachable = self.problem.reachable
@@ -69,7 +71,6 @@ class Planner:
         self._pool = PathPool()
         self._result: PlanResult | None = None
 
-    # The problem's parts under the names the engine has always had.
     free = property(lambda self: self.problem.grown, doc="(H, W) bool: the grid planned on (grown by the radius)")
     base_free = property(lambda self: self.problem.free, doc="(H, W) bool: the grid before growing")
     start = property(lambda self: self.problem.start)
@@ -99,8 +100,7 @@ class Planner:
             self._start_legs(len(self._fallback) - 2, self.generations - self.generation)
         found = self.strategy.step(self.sight, self.source, self.target, self.generation, self.generations,
                                    self._pool)
-        lengths = found.lengths
-        feasible = np.isfinite(lengths)
+        lengths, feasible = found.lengths, np.isfinite(found.lengths)
         record = GenerationRecord(self.generation, found.best,
                                   float(lengths[feasible].mean()) if feasible.any() else math.nan,
                                   float(feasible.mean()), *found.seconds)
@@ -215,16 +215,17 @@ class Planner:
         # An interrupted run reports what it has at once, unrefined.
         tighten = (self.config.refine if refine is None else refine) and self.status is not PlanStatus.INTERRUPTED
         accept = self.problem.accepts
+        polish = partial(self.polish, self.problem, width=self.config.polish, should_stop=self.should_stop) if self.polish else None
         notify(self.observer, "on_stage", "refine", True)
         path, ea_length = final_path(self.sight, self._pool.candidates(), fallbacks, tighten, timings,
-                                     accept) if self.sight is not None else (None, math.nan)
+                                     accept, polish) if self.sight is not None else (None, math.nan)
         if path is None and leg_wise and self._fallback is not None and not self._fallback_stale:
-            path, _ = final_path(self.sight, [], [self._fallback], tighten, timings, accept)
+            path, _ = final_path(self.sight, [], [self._fallback], tighten, timings, accept, polish)
         if path is None and self._fallback_stale and self.status is None:
             # The grid changed or the start moved since the seed path was made, and no EA path holds.
             fallback = self._seed_path()
             if fallback is not None:
-                path, _ = final_path(self.sight, [], [fallback], tighten, timings, accept)
+                path, _ = final_path(self.sight, [], [fallback], tighten, timings, accept, polish)
         notify(self.observer, "on_stage", "refine", False)
         found = path is not None
         status = self.status if self.status is not None else PlanStatus.NO_PATH
