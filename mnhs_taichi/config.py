@@ -50,7 +50,7 @@ class PlannerConfig:
     legs: bool = _param(True, "evolve a route that needs more waypoints than beta leg by leg, so any route is "
                               "held (off: one graph per individual, beta grown up to beta-max)")
     refine: bool = _param(True, "pull the final path taut with exact checks")
-    polish: float = _param(16.0, "then take the exact optimum within this many px of it when shorter (the path "
+    polish: float = _param(32.0, "then take the exact optimum within this many px of it when shorter (the path "
                                  "may pass obstacles on their other side; 0: off; needs refine)")
 
     def __post_init__(self):
