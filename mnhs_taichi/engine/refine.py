@@ -41,18 +41,23 @@ def _free(free, a, b) -> bool:
 def shortcut(sight: Sight, path: np.ndarray, lookahead: int = _LOOKAHEAD) -> np.ndarray:
     """Join each kept waypoint to the farthest later one in line of sight, keeping the ends (string
     pulling); the kernel proposes, float64 confirms. Consecutive waypoints must see each other.
-    Each waypoint looks ahead at most ``lookahead`` waypoints (long maze routes have thousands)."""
+    Each waypoint looks ahead at most ``lookahead`` waypoints (long maze routes have thousands).
+
+    The kernel looks at every waypoint's window in one launch (a maze route's thousand waypoints
+    would be a thousand launches one by one); the walk then reads that table."""
+    offsets = np.arange(2, lookahead + 2)
+    anchor, later = np.nonzero(np.arange(len(path))[:, None] + offsets[None, :] < len(path))
+    seen = np.zeros((len(path), lookahead), dtype=bool)
+    if len(anchor):
+        seen[anchor, later] = sight.segments(path[anchor], path[anchor + offsets[later]])
     kept = [0]
     i = 0
     while i < len(path) - 1:
-        later = np.arange(i + 2, min(len(path), i + 2 + lookahead))
         j = i + 1  # consecutive waypoints of a valid path see each other
-        if len(later):
-            visible = later[sight.segments(np.repeat(path[i][None], len(later), 0), path[later])]
-            for k in visible[::-1][:_TRIES]:
-                if _free(sight.free, path[i], path[k]):
-                    j = int(k)
-                    break
+        for k in (i + offsets[seen[i]])[::-1][:_TRIES]:
+            if _free(sight.free, path[i], path[k]):
+                j = int(k)
+                break
         kept.append(j)
         i = j
     return path[kept]
