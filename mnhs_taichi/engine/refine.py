@@ -108,30 +108,35 @@ def _slide_all(sight: Sight, path: np.ndarray, inner: np.ndarray) -> None:
             path[i] = moved
 
 
-def _corners_near(free: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Convex obstacle corners (lattice points with one blocked cell of four) within a few px of p,
-    each offset diagonally away from its blocked cell."""
-    height, width = free.shape
-    cx, cy = int(round(p[0])), int(round(p[1]))
-    xs = np.arange(max(1, cx - _CORNER_RADIUS), min(width - 1, cx + _CORNER_RADIUS) + 1)
-    ys = np.arange(max(1, cy - _CORNER_RADIUS), min(height - 1, cy + _CORNER_RADIUS) + 1)
-    if len(xs) == 0 or len(ys) == 0:
-        return np.zeros((0, 2))
-    X, Y = np.meshgrid(xs, ys)
-    # The four cells around lattice point (X, Y): up-left, up-right, down-left, down-right.
-    quad = np.stack([free[Y - 1, X - 1], free[Y - 1, X], free[Y, X - 1], free[Y, X]], axis=-1)
+def _corner_table(free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For every inner lattice point (x, y), 1 <= x < W, 1 <= y < H, at [y - 1, x - 1]: whether it
+    is a convex obstacle corner (one blocked cell of its four) and the offset direction away from
+    that cell."""
+    quad = np.stack([free[:-1, :-1], free[:-1, 1:], free[1:, :-1], free[1:, 1:]], axis=-1)   # up-left .. down-right
     convex = (~quad).sum(axis=-1) == 1
-    blocked = np.argmax(~quad, axis=-1)
-    away = np.array([[1, 1], [-1, 1], [1, -1], [-1, -1]], dtype=np.float64)[blocked]
-    points = np.stack([X, Y], axis=-1).astype(np.float64) + CORNER_OFFSET * away
-    return points[convex]
+    away = np.array([[1, 1], [-1, 1], [1, -1], [-1, -1]], dtype=np.float64)[np.argmax(~quad, axis=-1)]
+    return convex, away
 
 
-def _snap_all(sight: Sight, path: np.ndarray, inner: np.ndarray) -> None:
+def _corners_near(table, shape, p: np.ndarray) -> np.ndarray:
+    """Convex obstacle corners (lattice points with one blocked cell of four) within a few px of p,
+    each offset diagonally away from its blocked cell (``table``: :func:`_corner_table`)."""
+    height, width = shape
+    cx, cy = int(round(p[0])), int(round(p[1]))
+    x0, x1 = max(1, cx - _CORNER_RADIUS), min(width - 1, cx + _CORNER_RADIUS) + 1
+    y0, y1 = max(1, cy - _CORNER_RADIUS), min(height - 1, cy + _CORNER_RADIUS) + 1
+    if x0 >= x1 or y0 >= y1:
+        return np.zeros((0, 2))
+    convex, away = table[0][y0 - 1:y1 - 1, x0 - 1:x1 - 1], table[1][y0 - 1:y1 - 1, x0 - 1:x1 - 1]
+    rows, cols = np.nonzero(convex)   # row-major, as the window's points are
+    return np.stack([cols + x0, rows + y0], axis=-1).astype(np.float64) + CORNER_OFFSET * away[rows, cols]
+
+
+def _snap_all(sight: Sight, path: np.ndarray, inner: np.ndarray, table) -> None:
     """Move path[i] onto the nearby offset corner that shortens a-p-b most, in place."""
     owners, candidates = [], []
     for n, i in enumerate(inner):
-        corners = _corners_near(sight.free, path[i])
+        corners = _corners_near(table, sight.free.shape, path[i])
         a, b = path[i - 1], path[i + 1]
         current = np.hypot(*(path[i] - a)) + np.hypot(*(b - path[i]))
         lengths = np.hypot(*(corners - a).T) + np.hypot(*(b - corners).T)
@@ -145,8 +150,9 @@ def _snap_all(sight: Sight, path: np.ndarray, inner: np.ndarray) -> None:
     q = np.asarray(candidates)
     a, b = path[inner[owners] - 1], path[inner[owners] + 1]
     ok = sight.segments(a, q) & sight.segments(q, b)
+    bounds = np.searchsorted(owners, np.arange(len(inner) + 1))   # owners are in order: n's are [bounds[n], bounds[n + 1])
     for n, i in enumerate(inner):
-        mine = owners == n
+        mine = slice(bounds[n], bounds[n + 1])
         moved = _first_confirmed(ok[mine], q[mine],
                                  lambda c: _free(sight.free, path[i - 1], c) and _free(sight.free, c, path[i + 1]))
         if moved is not None:
@@ -165,6 +171,7 @@ def refine(sight: Sight, path: np.ndarray, rounds: int = _ROUNDS, accept=None) -
     if len(path) <= 2:
         return path
     rounds_done = [path]
+    table = _corner_table(sight.free)
     path = shortcut(sight, path)
     for _ in range(rounds):
         before = path_length(path)
@@ -173,7 +180,7 @@ def refine(sight: Sight, path: np.ndarray, rounds: int = _ROUNDS, accept=None) -
             inner = np.arange(parity, len(path) - 1, 2)
             if len(inner):
                 _slide_all(sight, path, inner)
-                _snap_all(sight, path, inner)
+                _snap_all(sight, path, inner, table)
         path = shortcut(sight, path)
         rounds_done.append(path.copy())
         if before - path_length(path) < _TOLERANCE * max(before, 1.0):

@@ -190,7 +190,8 @@ class CornerSearch:
         return [], math.inf
 
 
-def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: CornerGraph | None = None):
+def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: CornerGraph | None = None,
+                  under: float | None = None):
     """The exact shortest path between the points ``source`` and ``target`` (x, y) px, each a cell
     centre or a lattice point: ``(vertices (K, 2) int64 doubled, length px, expanded)``, vertices
     empty and length inf when there is none. ``should_stop`` is polled while it searches.
@@ -199,12 +200,17 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
     a maze's corridors, not the crow's flight). The compiled grid search's path, pulled taut, bounds
     the optimal run from above (``pulled_grid_length``), so its expansions look only at corners that
     could still beat it. Without a grid path (an end off the cell centres) a greedy run (f = g + 2 h,
-    at most ``GREEDY_LIMIT`` expansions) gives the bound instead, or the optimal run goes unbounded."""
+    at most ``GREEDY_LIMIT`` expansions) gives the bound instead, or the optimal run goes unbounded.
+    ``under``: the length of a path the caller has (the polish's own): only shorter ones are looked
+    for, none found is the empty answer, and the grid's bound is not needed."""
     graph = graph if graph is not None else corner_graph(free)
     if np.array_equal(graph.doubled(source), graph.doubled(target)):
         return graph.doubled([source]), 0.0, 0   # already there
     ensure_started()
     search = CornerSearch(graph, source, target, should_stop)
+    if under is not None:
+        path, cost = search.run(bound=under)
+        return (search.points[path] if path else np.zeros((0, 2), dtype=np.int64)), cost, search.expanded
     path, cost = [], pulled_grid_length(graph, free, source, target, should_stop)
     if math.isinf(cost):   # no bound from the grid: a greedy run's, if it finds a path soon
         path, cost = search.run(weight=GREEDY_WEIGHT, limit=GREEDY_LIMIT)

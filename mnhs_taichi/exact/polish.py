@@ -36,7 +36,7 @@ def band_polish(problem, path: np.ndarray, accept, width: float, should_stop=Non
     free = problem.grown & (band > 0)
     graph = CornerGraph(free)
     try:
-        vertices, length, _ = shortest_path(free, path[0], path[-1], should_stop, graph)
+        vertices, length, _ = shortest_path(free, path[0], path[-1], should_stop, graph, under=path_length(path))
     except SearchInterrupted:
         return path
     if not len(vertices) or length >= path_length(path):
