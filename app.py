@@ -66,9 +66,10 @@ def build_parser():
                      "scenario's also shifts the obstacles' phases; a bare name not in this folder is a "
                      "shipped scenario (maps/scenarios/)")
     sim.add_argument("--metrics", type=Path, metavar="FILE.json", help="with --scenario: write the run's metrics to FILE.json")
-    sim.add_argument("--replan", choices=("warm", "scratch", "grid"), default="warm",
+    sim.add_argument("--replan", choices=("warm", "scratch", "grid", "dstar"), default="warm",
                      help="with --scenario: warm (one planner kept all run long, default), scratch (a new "
-                     "planner at every re-plan) or grid (grid A* from the robot's cell)")
+                     "planner at every re-plan), grid (grid A* from the robot's cell) or dstar (D* Lite, "
+                     "kept all run long)")
     planner = p.add_argument_group("planner (PlannerConfig)")
     for name, kind, default, text, choices in options():
         flag = "--" + name.replace("_", "-")

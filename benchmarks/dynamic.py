@@ -30,7 +30,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "maps" / "scenarios"
 RESULTS = ROOT / "benchmarks" / "results"
-REPLANNERS = ("warm", "scratch", "grid")
+REPLANNERS = ("warm", "scratch", "grid", "dstar")
 SHADOW_MOST = 4   # re-plans of one run checked against the scratch planner in shadow
 
 

@@ -13,6 +13,9 @@
 - ``"grid"`` (:class:`Grid`): the compiled 8-connected grid A* (MNHS, alpha = 1) from the robot's
   cell, its path pulled taut (``repair.taut``): what a robot stack's global planner re-run every
   cycle gives (the repeated-A* baseline).
+- ``"dstar"`` (:class:`DStar`): D* Lite (``search/incremental.py``), kept all run long, from the
+  robot's cell on the same grids, its path pulled taut the same way: the incremental re-planner
+  robots use, the anchor.
 
 Every plan a re-planner returns has passed the problem's exact check (``Problem.accepts``: the
 static map and the zones, with the robot radius).
@@ -25,12 +28,13 @@ import numpy as np
 from mnhs_taichi.engine.planner import Planner
 from mnhs_taichi.geometry.polyline import nearest_segment
 from mnhs_taichi.maps.grid import cell_centre
+from mnhs_taichi.search.incremental import DStarLite
 from mnhs_taichi.search.mnhs import mnhs_grid
 from mnhs_taichi.sim.config import SimConfig
 from mnhs_taichi.sim.repair import repair, taut
 from mnhs_taichi.sim.world import Sensed
 
-REPLANNERS = ("warm", "scratch", "grid")
+REPLANNERS = ("warm", "scratch", "grid", "dstar")
 
 
 def detours(plan: np.ndarray, zone: Sensed, radius: float, most: int = SimConfig().detours) -> list:
@@ -128,16 +132,30 @@ class Grid(Replanner):
         if not (grown[cell[1], cell[0]] and grown[goal[1], goal[0]]):
             return None
         found = mnhs_grid(grown, cell, goal, alpha=1, connectivity=8)
-        if not found.found:
-            return None
-        centres = cell_centre(found.path)
-        path = np.vstack([problem.source, centres[1:]]) if len(found.path) > 1 else np.vstack([problem.source, centres])
-        path = taut(problem, path)
-        # The planners of the EA check their paths exactly; the grid search's is checked here.
-        return path if problem.accepts(path) else None
+        return pulled(problem, found.path) if found.found else None
+
+
+class DStar(Replanner):
+    def first(self, should_stop=None):
+        self.search = DStarLite(self.problem.grown, self.problem.goal)
+        return self.again(self.problem, None, None)
+
+    def again(self, problem, plan, zone, lost=False):
+        self.count += 1
+        cells = self.search.plan(problem.grown, problem.start)
+        return None if cells is None else pulled(problem, cells)
+
+
+def pulled(problem, cells: np.ndarray) -> np.ndarray | None:
+    """A grid route of ``cells`` (K, 2) from the robot's cell, starting at the robot's point, pulled
+    taut; None unless it passes the problem's exact check (the EA's planners check their paths
+    exactly; the grid searches' are checked here)."""
+    centres = cell_centre(cells)
+    path = taut(problem, np.vstack([problem.source, centres[1:]]) if len(cells) > 1 else np.vstack([problem.source, centres]))
+    return path if problem.accepts(path) else None
 
 
 def make_replanner(kind: str, problem, config: SimConfig, seed: int) -> Replanner:
     if kind not in REPLANNERS:
         raise ValueError(f"replanner must be one of {', '.join(REPLANNERS)}, got {kind!r}")
-    return {"warm": Warm, "scratch": Scratch, "grid": Grid}[kind](problem, config, seed)
+    return {"warm": Warm, "scratch": Scratch, "grid": Grid, "dstar": DStar}[kind](problem, config, seed)
