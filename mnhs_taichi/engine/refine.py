@@ -31,6 +31,7 @@ _CORNER_RADIUS = 3
 _ROUNDS = 12
 _TRIES = 3
 _LOOKAHEAD = 128
+_BLOCK = 16        # anchors whose windows one launch looks at
 _TOLERANCE = 1e-6
 
 
@@ -43,18 +44,22 @@ def shortcut(sight: Sight, path: np.ndarray, lookahead: int = _LOOKAHEAD) -> np.
     pulling); the kernel proposes, float64 confirms. Consecutive waypoints must see each other.
     Each waypoint looks ahead at most ``lookahead`` waypoints (long maze routes have thousands).
 
-    The kernel looks at every waypoint's window in one launch (a maze route's thousand waypoints
-    would be a thousand launches one by one); the walk then reads that table."""
+    The kernel looks at the windows of ``_BLOCK`` waypoints from the walk's anchor in one launch (a
+    maze route's thousand waypoints would be a thousand launches one by one), and again from where
+    the walk leaves them: the same questions as one anchor at a time, far fewer launches."""
     offsets = np.arange(2, lookahead + 2)
-    anchor, later = np.nonzero(np.arange(len(path))[:, None] + offsets[None, :] < len(path))
-    seen = np.zeros((len(path), lookahead), dtype=bool)
-    if len(anchor):
-        seen[anchor, later] = sight.segments(path[anchor], path[anchor + offsets[later]])
+    seen, first = np.zeros((0, lookahead), dtype=bool), 0
     kept = [0]
     i = 0
     while i < len(path) - 1:
+        if not first <= i < first + len(seen):
+            first, anchors = i, np.arange(i, min(i + _BLOCK, len(path)))
+            row, later = np.nonzero(anchors[:, None] + offsets[None, :] < len(path))
+            seen = np.zeros((len(anchors), lookahead), dtype=bool)
+            if len(row):
+                seen[row, later] = sight.segments(path[anchors[row]], path[anchors[row] + offsets[later]])
         j = i + 1  # consecutive waypoints of a valid path see each other
-        for k in (i + offsets[seen[i]])[::-1][:_TRIES]:
+        for k in (i + offsets[seen[i - first]])[::-1][:_TRIES]:
             if _free(sight.free, path[i], path[k]):
                 j = int(k)
                 break

@@ -58,8 +58,9 @@ class DStarLite:
         return np.stack([nodes % self.stride - 1, nodes // self.stride - 1], axis=1)
 
     def _regrow(self) -> None:
-        """The heap rebuilt from the live keys alone (a sorted array is a binary heap), with room for
-        twice as many entries as they are (or as it had, if it filled with live ones)."""
+        """The heap rebuilt from the live keys alone (a sorted array is a binary heap): room for four
+        times as many entries as there are live ones, and never less than it had while they fill
+        under half of it."""
         queued = np.flatnonzero(self.key[:, 0] >= 0.0)
         order = queued[np.lexsort((self.key[queued, 1], self.key[queued, 0]))]
         size = max(4 * len(order) + 1024, len(self.heap_node) if 2 * len(order) < len(self.heap_node) else 0)
