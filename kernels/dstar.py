@@ -51,6 +51,20 @@ def _ahead(a1: ti.f64, a2: ti.f64, b1: ti.f64, b2: ti.f64) -> ti.i32:
 
 
 @ti.func
+def _put(heap_k: ti.types.ndarray(dtype=ti.f64, ndim=2), heap_node: ti.types.ndarray(dtype=ti.i32, ndim=1), i: ti.i32,
+         k1: ti.f64, k2: ti.f64, node: ti.i32):
+    heap_k[i, 0] = k1
+    heap_k[i, 1] = k2
+    heap_node[i] = node
+
+
+@ti.func
+def _neighbour(u: ti.i32, k: ti.i32, stride: ti.i32) -> ti.i32:
+    """Neighbour k (0..8, row by row, 4 = u itself) of node u."""
+    return u + (k % 3 - 1) + (k // 3 - 1) * stride
+
+
+@ti.func
 def _push(heap_k: ti.types.ndarray(dtype=ti.f64, ndim=2), heap_node: ti.types.ndarray(dtype=ti.i32, ndim=1),
           istate: ti.types.ndarray(dtype=ti.i32, ndim=1), k1: ti.f64, k2: ti.f64, node: ti.i32):
     if istate[SIZE] >= heap_node.shape[0]:
@@ -60,13 +74,9 @@ def _push(heap_k: ti.types.ndarray(dtype=ti.f64, ndim=2), heap_node: ti.types.nd
         istate[SIZE] += 1
         while i > 0 and _ahead(k1, k2, heap_k[(i - 1) // 2, 0], heap_k[(i - 1) // 2, 1]) == 1:
             up = (i - 1) // 2
-            heap_k[i, 0] = heap_k[up, 0]
-            heap_k[i, 1] = heap_k[up, 1]
-            heap_node[i] = heap_node[up]
+            _put(heap_k, heap_node, i, heap_k[up, 0], heap_k[up, 1], heap_node[up])
             i = up
-        heap_k[i, 0] = k1
-        heap_k[i, 1] = k2
-        heap_node[i] = node
+        _put(heap_k, heap_node, i, k1, k2, node)
 
 
 @ti.func
@@ -84,13 +94,9 @@ def _pop(heap_k: ti.types.ndarray(dtype=ti.f64, ndim=2), heap_node: ti.types.nda
             child += 1
         if _ahead(heap_k[child, 0], heap_k[child, 1], k1, k2) == 0:
             break
-        heap_k[i, 0] = heap_k[child, 0]
-        heap_k[i, 1] = heap_k[child, 1]
-        heap_node[i] = heap_node[child]
+        _put(heap_k, heap_node, i, heap_k[child, 0], heap_k[child, 1], heap_node[child])
         i = child
-    heap_k[i, 0] = k1
-    heap_k[i, 1] = k2
-    heap_node[i] = node
+    _put(heap_k, heap_node, i, k1, k2, node)
 
 
 @ti.func
@@ -105,7 +111,7 @@ def _update(cells: ti.types.ndarray(dtype=ti.u8, ndim=1), g: ti.types.ndarray(dt
         if cells[u] == 1:   # (a blocked cell has no moves: the padding's neighbours are never read)
             for k in ti.static(range(9)):
                 if k != 4:
-                    v = u + (k % 3 - 1) + (k // 3 - 1) * stride
+                    v = _neighbour(u, k, stride)
                     c = _cost(cells, u, v, stride, big)
                     if c < big:  # noqa: SIM102 (Taichi evaluates both sides of `and`)
                         if g[v] < big:
@@ -142,8 +148,8 @@ def _kernel_dstar(cells: ti.types.ndarray(dtype=ti.u8, ndim=1), changed: ti.type
         istate[LAST] = start
         km = fstate[0]
         for j in range(n_changed):
-            for k in ti.static(range(9)):
-                u = changed[j] + (k % 3 - 1) + (k // 3 - 1) * stride
+            for k in range(9):
+                u = _neighbour(changed[j], k, stride)
                 if cells[u] == 1 or g[u] < big or rhs[u] < big:
                     _update(cells, g, rhs, key, heap_k, heap_node, istate, km, u, start, goal, stride, big)
         expanded = 0
@@ -175,17 +181,17 @@ def _kernel_dstar(cells: ti.types.ndarray(dtype=ti.u8, ndim=1), changed: ti.type
                 g[u] = rhs[u]
                 key[u, 0] = -1.0
                 _pop(heap_k, heap_node, istate)
-                for k in ti.static(range(9)):
+                for k in range(9):
                     if k != 4:
                         _update(cells, g, rhs, key, heap_k, heap_node, istate, km,
-                                u + (k % 3 - 1) + (k // 3 - 1) * stride, start, goal, stride, big)
+                                _neighbour(u, k, stride), start, goal, stride, big)
             else:
                 g[u] = big
                 key[u, 0] = -1.0   # its entry goes: the update below queues it again if need be
                 _pop(heap_k, heap_node, istate)
-                for k in ti.static(range(9)):
+                for k in range(9):
                     _update(cells, g, rhs, key, heap_k, heap_node, istate, km,
-                            u + (k % 3 - 1) + (k // 3 - 1) * stride, start, goal, stride, big)
+                            _neighbour(u, k, stride), start, goal, stride, big)
 
 
 @ti.kernel
@@ -205,7 +211,7 @@ def _kernel_walk(cells: ti.types.ndarray(dtype=ti.u8, ndim=1), g: ti.types.ndarr
             if cells[u] == 1:
                 for k in ti.static(range(9)):
                     if k != 4:
-                        v = u + (k % 3 - 1) + (k // 3 - 1) * stride
+                        v = _neighbour(u, k, stride)
                         c = _cost(cells, u, v, stride, big)
                         if c < big:  # noqa: SIM102
                             if c + g[v] < best:
