@@ -1,10 +1,11 @@
-"""Moving obstacles: every shipped scenario, many seeds, three ways to re-plan, one controller.
+"""Moving obstacles: every shipped scenario, many seeds, four ways to re-plan, one controller.
 
     python benchmarks/dynamic.py [--seeds 20] [--baseline-seeds 20] [--jobs 2] [--scenarios crossing ...]
 
 The re-planners (``mnhs_taichi.sim.replanners``): ``warm`` (ours: one engine kept all run long),
 ``scratch`` (a new fused planner at every re-plan), ``grid`` (8-connected grid A*, MNHS alpha = 1,
-from the robot's cell at every re-plan). Seed s > 0 also shifts every obstacle's phase at random
+from the robot's cell at every re-plan, pulled taut), ``dstar`` (D* Lite, one incremental search kept
+all run long, pulled taut). Seed s > 0 also shifts every obstacle's phase at random
 (``sim.world.shifted``). ``--baseline-seeds`` runs the two baselines on the first seeds only (each of
 their runs takes minutes on a 1000 x 1000 map). Each run is one process with Taichi on one thread;
 ``--jobs`` runs that many side by side (their latencies are then measured beside one another). Exits 1
@@ -132,7 +133,7 @@ def figure(runs: list[dict], names: list[str], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    colours = {"warm": "tab:orange", "scratch": "tab:blue", "grid": "tab:green"}
+    colours = {"warm": "tab:orange", "scratch": "tab:blue", "grid": "tab:green", "dstar": "tab:red"}
     fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 4.4))
     for ax, name in zip(np.atleast_1d(axes), names):
         scenario, grid_map = _scenario(name)

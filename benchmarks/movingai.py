@@ -11,7 +11,14 @@ For every row (or every K-th): the exact optimum (from the independent reference
   ran leg by leg (``legs.py``);
 - the exact planner of this project (``planner="exact"``): its time and whether it matches the
   reference to 1e-6;
-- 8-connected grid MNHS with alpha = 1 (A*): its time.
+- 8-connected grid MNHS with alpha = 1 (A*): its time;
+- with ``--polyanya BIN --meshes DIR``: Polyanya (Cui, Harabor and Grastien, IJCAI 2017), the exact
+  any-angle planner on navigation meshes, on the same rows in the same run, and our two planners'
+  times as ratios to its time. ``BIN`` is its scenario runner, built by the user from a public copy,
+  outside this repository (nothing of Polyanya is in it); ``DIR`` holds a mesh ``<map>.mesh`` for
+  each map, made from the ``.map`` files with Polyanya's own utilities. The rows go to it as a
+  Moving AI scenario file with the cell centres as points; its time is the search time it reports
+  (the mesh loaded once per map), its length is checked against the exact optimum.
 
 Warm: Taichi's kernels are compiled on a first problem before anything is timed. Prints a markdown
 table and a summary, and (unless ``--maps`` picks some maps) writes both to
@@ -22,7 +29,9 @@ import argparse
 import json
 import math
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -44,13 +53,44 @@ def timed(grid_map, row, config: PlannerConfig, seed: int):
     return result, time.perf_counter() - t0
 
 
+def polyanya(binary: Path, meshes: Path, rows) -> dict:
+    """{(map, scen_index): (seconds, length)} from the user's Polyanya scenario runner, one run of it
+    per map (its output: a header, then ``index;micro;...;length;gridcost`` a row)."""
+    found = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for name in sorted({row["map"] for row in rows}):
+            mesh = meshes / (name.removesuffix(".map") + ".mesh")
+            if not mesh.is_file():
+                raise SystemExit(f"movingai.py: error: no Polyanya mesh {mesh}")
+            mine = [row for row in rows if row["map"] == name]
+            scen = Path(folder) / f"{name}.scen"
+            scen.write_text("version 1\n" + "".join(
+                f"0\t{name}\t0\t0\t{r['start'][0] + 0.5}\t{r['start'][1] + 0.5}\t{r['goal'][0] + 0.5}\t"
+                f"{r['goal'][1] + 0.5}\t{r['octile']}\n" for r in mine))
+            try:
+                done = subprocess.run([str(binary), str(mesh), str(scen)], capture_output=True, text=True, timeout=3600)
+            except OSError as error:
+                raise SystemExit(f"movingai.py: error: cannot run {binary}: {error.strerror}") from None
+            answers = [line.split(";") for line in done.stdout.splitlines() if line[:1].isdigit()]
+            if done.returncode != 0 or len(answers) != len(mine):
+                raise SystemExit(f"movingai.py: error: {binary} on {mesh.name}: exit status {done.returncode}, "
+                                 f"{len(answers)} answers for {len(mine)} rows")
+            for row, fields in zip(mine, answers):
+                found[row["map"], row["scen_index"]] = (float(fields[1]) * 1e-6, float(fields[7]))
+    return found
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--maps", nargs="*", help="map names (default: all of exact_optima.json)")
     parser.add_argument("--every", type=int, default=1, help="every K-th row only (default 1: all)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--optima", type=Path, default=MOVINGAI / "exact_optima.json")
+    parser.add_argument("--polyanya", type=Path, metavar="BIN", help="a Polyanya scenario runner, built by you")
+    parser.add_argument("--meshes", type=Path, metavar="DIR", help="its meshes, <map>.mesh for each map")
     args = parser.parse_args(argv)
+    if (args.polyanya is None) != (args.meshes is None):
+        parser.error("--polyanya and --meshes go together")
     if not args.optima.exists():
         print(f"movingai.py: error: {args.optima} not found", file=sys.stderr)
         return 2
@@ -60,6 +100,7 @@ def main(argv=None) -> int:
         rows = [row for row in rows if row["map"].removesuffix(".map") in wanted]
     rows = rows[::max(1, args.every)]
     maps = {name: load_map(args.optima.parent / name) for name in sorted({row["map"] for row in rows})}
+    rival = polyanya(args.polyanya, args.meshes, rows) if args.polyanya else {}
 
     import mnhs_taichi
 
@@ -68,12 +109,17 @@ def main(argv=None) -> int:
     for planner in ("ea", "exact"):
         timed(maps[warm["map"]], warm, PlannerConfig(planner=planner, generations=2), args.seed)
 
-    lines = [("| map | scen | exact px | default / exact | EA / exact | optimal class | legs | fallback | default s "
-              "| stages s (seed, generations, refine) | exact planner s | exact ok | grid A* s |"),
-             "|---|---:|---:|---:|---:|---|---|---|---:|---|---:|---|---:|"]
+    header = ("| map | scen | exact px | default / exact | EA / exact | optimal class | legs | fallback | default s "
+              "| stages s (seed, generations, refine) | exact planner s | exact ok | grid A* s |")
+    rule = "|---|---:|---:|---:|---:|---|---|---|---:|---|---:|---|---:|"
+    if rival:
+        header += " Polyanya ms | Polyanya / exact | exact / Polyanya time | default / Polyanya time |"
+        rule += "---:|---:|---:|---:|"
+    lines = [header, rule]
     obstacles = {name: obstacle_points(m.free) for name, m in maps.items()}
     in_class, by_kind, slower = 0, {}, []
     ratios, ea_ratios, fallbacks, times, exact_times, grid_times, mismatches = [], [], 0, [], [], [], 0
+    rival_times, rival_lengths, exact_over, default_over = [], [], [], []
     for k, row in enumerate(rows):
         grid_map, exact = maps[row["map"]], row["exact"]
         fused, t_fused = timed(grid_map, row, PlannerConfig(), args.seed)
@@ -106,6 +152,13 @@ def main(argv=None) -> int:
                 f"{ea_ratio:.4f} | {'yes' if optimal_class else 'no'} | {f'beta {fused.beta}' if in_legs else 'no'} | "
                 f"{'yes' if fell_back else 'no'} | {t_fused:.2f} | {stages} | {t_exact:.3f} | "
                 f"{'yes' if matches else 'NO'} | {t_grid:.3f} |")
+        if rival:
+            t_rival, rival_length = rival[row["map"], row["scen_index"]]
+            rival_times.append(t_rival)
+            rival_lengths.append(rival_length / exact)
+            exact_over.append(t_exact / t_rival)
+            default_over.append(t_fused / t_rival)
+            line += f" {1e3 * t_rival:.3f} | {rival_length / exact:.8f} | {exact_over[-1]:.0f}x | {default_over[-1]:.0f}x |"
         lines.append(line)
         print(f"[{k + 1}/{len(rows)}] {line}", file=sys.stderr, flush=True)
 
@@ -127,6 +180,12 @@ def main(argv=None) -> int:
         (f"- grid A* (MNHS alpha 1, 8-connected): {spread(grid_times, lambda v: f'{v:.3f} s')}; "
          f"default / grid A* time: {spread(slower, lambda v: f'{v:.1f}x')}"),
     ]
+    if rival:
+        summary.append(
+            f"- Polyanya ({args.polyanya}): length / exact {spread(rival_lengths, lambda v: f'{v:.8f}')} "
+            f"(least {min(rival_lengths):.8f}); time {spread(rival_times, lambda v: f'{1e3 * v:.2f} ms')}; "
+            f"our exact planner's time / Polyanya's {spread(exact_over, lambda v: f'{v:.0f}x')}; "
+            f"the default planner's / Polyanya's {spread(default_over, lambda v: f'{v:.0f}x')}")
     text = "\n".join(summary) + "\n\n" + "\n".join(lines) + "\n"
     print(text)
     if not args.maps:   # a run on some maps only does not replace the table of all of them

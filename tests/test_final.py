@@ -54,3 +54,25 @@ def test_the_seed_path_is_the_fallback_when_no_ea_path_passes():
     assert math.isnan(ea_length) and np.array_equal(path, seed)
     path, ea_length = final_path(sight, [straight(20.0)], [straight(30.0)], tighten=False, timings={})
     assert path is None and math.isnan(ea_length)
+
+
+def test_only_the_shortest_refined_candidate_is_polished_and_the_polish_s_answer_is_reported():
+    free = np.ones((20, 40), dtype=bool)
+    free[5:14, 15:25] = False   # a block across the straight line y = 10.5, nearer its bottom side
+    sight = ReferenceSight(free)
+    over = np.array([[1.5, 10.5], [14.5, 3.5], [25.5, 3.5], [38.5, 10.5]])     # the EA's: over the block
+    under = np.array([[1.5, 10.5], [14.5, 15.5], [25.5, 15.5], [38.5, 10.5]])  # the seed path: under it
+    handed, answers = [], []
+
+    def polish(path, accept):
+        assert accept(path)
+        handed.append(path)
+        answers.append(path.copy())
+        return answers[-1]
+
+    path, _ = final_path(sight, [over], [under], tighten=True, timings={}, polish=polish)
+    assert len(handed) == 1 and path is answers[0]   # one polish, not one a candidate; its answer reported
+    # The path handed over is the shorter of the two refined ones: the one under the block.
+    refined_over, _ = final_path(sight, [over], [], tighten=True, timings={})
+    assert (handed[0][:, 1] >= 10.5).all() and path_length(handed[0]) < path_length(refined_over)
+    assert (refined_over[:, 1] <= 10.5).all()

@@ -61,9 +61,9 @@ def final_path(sight: Sight, ea_paths, fallbacks: list[np.ndarray], tighten: boo
     ``ea_paths`` (best first, may be lazy) are checked in turn until one passes the float64 check
     ``accept(path)`` (default: line of sight on ``sight.free``): that one is the EA's answer, and
     the rest are never made. Each passing candidate, the EA's and the ``fallbacks`` (a seed path),
-    is pulled taut when ``tighten`` (then handed to ``polish(path, accept)``, when given, which may
-    return a shorter path that ``accept`` has passed), and the shortest is reported. ``timings``
-    gains "validate" and "refine" seconds.
+    is pulled taut when ``tighten``, and the shortest is reported; with ``tighten`` and a
+    ``polish(path, accept)``, that shortest is handed to it first, which may return a shorter path
+    that ``accept`` has passed. ``timings`` gains "validate" and "refine" seconds.
     """
     if accept is None:
         def accept(path):
@@ -77,13 +77,12 @@ def final_path(sight: Sight, ea_paths, fallbacks: list[np.ndarray], tighten: boo
 
     ea_path = next((path for path in ea_paths if passes(path)), None)
     ea_length = math.nan if ea_path is None else path_length(ea_path)
-    best = None
-    for path in ([] if ea_path is None else [ea_path]) + [f for f in fallbacks if passes(f)]:
-        if tighten:
-            t0 = time.perf_counter()
-            path = refine(sight, path, accept=accept)   # a path ``accept`` has passed, at worst the input
-            path = path if polish is None else polish(path, accept)
-            timings["refine"] = timings.get("refine", 0.0) + time.perf_counter() - t0
-        if best is None or path_length(path) < path_length(best):
-            best = path
+    candidates = ([] if ea_path is None else [ea_path]) + [f for f in fallbacks if passes(f)]
+    if not candidates or not tighten:
+        return min(candidates, key=path_length, default=None), ea_length
+    t0 = time.perf_counter()
+    best = min((refine(sight, path, accept=accept) for path in candidates), key=path_length)
+    if polish is not None:   # the shortest only: the polish looks round it for a shorter one
+        best = polish(best, accept)
+    timings["refine"] = timings.get("refine", 0.0) + time.perf_counter() - t0
     return best, ea_length
