@@ -35,6 +35,8 @@ class PlannerConfig:
     beta: int = _param(5, "waypoints per individual (paper: 5)")
     population: int = _param(125, "individuals per generation (paper: 125)")
     generations: int = _param(100, "generations (paper: 100)")
+    stall: int = _param(15, "stop when the best path has not got shorter in this many generations (0: run every "
+                            "generation, as the paper; one graph per individual only)")
     elite: int = _param(2, "elite count, copied unchanged (paper: 2)")
     crossover: float = _param(0.78, "share of non-elite children made by crossover (paper: 0.78)")
     mutation: float = _param(0.06, "mutation rate: Gaussian scale as a share of the frame (paper: 0.06)")
@@ -93,6 +95,7 @@ def validate_config(values: dict) -> list[str]:
     integer("beta", 1)
     population_ok = integer("population", 2)
     integer("generations", 1)
+    integer("stall", 0)
     integer("beta_max", 1)
     if integer("elite", 0) and population_ok and values["elite"] >= values["population"]:
         out.append(f"elite must be in [0, population) = [0, {values['population']}), got {values['elite']}")

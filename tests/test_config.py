@@ -23,7 +23,7 @@ def test_the_defaults_are_the_paper_s():
 def test_every_field_is_an_option_with_its_default():
     fields = {f.name: f.default for f in dataclasses.fields(PlannerConfig)}
     listed = {name: default for name, _, default, _, _ in options()}
-    assert listed == fields and len(listed) == 17
+    assert listed == fields and len(listed) == 18
 
 
 def test_config_accepts_numpy_scalars_and_reports_every_problem_at_once():
@@ -41,7 +41,7 @@ def test_config_accepts_numpy_scalars_and_reports_every_problem_at_once():
                                           ("elite", 125), ("elite", -1), ("crossover", 1.1), ("mutation", -0.1),
                                           ("radius", -2.0), ("stop", "never"), ("planner", "rrt"),
                                           ("seed_fraction", 2.0), ("alpha", 1.5), ("polish", -1.0),
-                                          ("polish", float("inf"))])
+                                          ("polish", float("inf")), ("stall", -1), ("stall", 2.5)])
 def test_config_out_of_range_is_refused(field, value):
     with pytest.raises(ConfigError, match=field):
         PlannerConfig(**{field: value})

@@ -1,12 +1,11 @@
-"""The fused planner (sections IV-V) as a stepping engine, one generation per :meth:`Planner.step`;
-the caller owns the loop (pymoo's ``next()``, Optuna's ask/tell), may re-aim the planner between
-steps (:meth:`Planner.update_map`, :meth:`Planner.move_start`) and reads :meth:`Planner.result`.
+"""The fused planner (sections IV-V) as a stepping engine, one generation per :meth:`Planner.step`; the
+caller owns the loop (pymoo's ``next()``, Optuna's ask/tell), may re-aim the planner between steps
+(:meth:`Planner.update_map`, :meth:`Planner.move_start`) and reads :meth:`Planner.result`.
 
-Beyond the paper (each switchable in :class:`~mnhs_taichi.config.PlannerConfig`): a coarse-grid seed
-path (``seeding.py``); a route longer than ``beta`` evolved leg by leg, or ``beta`` grown to fit it
-(``seeding.waypoints``, the one beta rule; the strategies of ``strategies.py``); the reported path
-pulled taut (``refine.py``), always passed by the problem's float64 check. Observers get events.
-"""
+Beyond the paper (each switchable in :class:`~mnhs_taichi.config.PlannerConfig`): a coarse-grid seed path
+(``seeding.py``); a route longer than ``beta`` evolved leg by leg, or ``beta`` grown to fit it
+(``seeding.waypoints``, the one beta rule; the strategies of ``strategies.py``); an early stop when the
+best path stalls; the reported path pulled taut (``refine.py``), always passed by the float64 check."""
 
 import math
 import time
@@ -31,18 +30,17 @@ STAGES = ("prepare", "seed", "kernel", "mnhs", "ea", "refine", "validate")
 
 class Planner:
     """One run of the fused planner on map ``m`` (a GridMap, an (H, W) bool array or a
-    :class:`~mnhs_taichi.problem.Problem`) from cell ``start`` to cell ``goal`` ((x, y) ints; None =
-    SPEC's defaults; a Problem brings its own).
+    :class:`~mnhs_taichi.problem.Problem`) from cell ``start`` to cell ``goal`` ((x, y) ints; None = SPEC's
+    defaults; a Problem brings its own).
 
     ``rng``: an int seed or a ``numpy.random.Generator``. ``sight``: the line-of-sight seam
-    (``sight.sight_factory``): None for the Taichi kernels, a backend object with ``pairs`` /
-    ``segments`` (kept while the grid is its own, else asked for ``for_problem``), or a factory
-    ``problem -> backend``. ``observer``: see ``events.Observer``. ``polish``: refinement's last step (None: none).
+    (``sight.sight_factory``): None for the Taichi kernels, a backend object with ``pairs`` / ``segments``
+    (kept while the grid is its own, else asked for ``for_problem``), or a factory ``problem -> backend``.
+    ``observer``: see ``events.Observer``. ``polish``: refinement's last step (None: none).
 
-    Construction only checks the problem (``EndpointError``, ``ValueError``) and whether start and goal
-    are connected (``reachable``; if not, the run ends at once with no path); the line of sight, the
-    seed path and the first population are made at the first :meth:`step`, so Taichi starts only then.
-    """
+    Construction only checks the problem (``EndpointError``, ``ValueError``) and whether start and goal are
+    connected (``reachable``; if not, the run ends at once with no path); the line of sight, the seed path
+    and the first population are made at the first :meth:`step`, so Taichi starts only then."""
 
     def __init__(self, m, start=None, goal=None, config: PlannerConfig = PlannerConfig(), rng=0,
                  sight=None, observer=None, polish=exact_band):
@@ -51,14 +49,14 @@ class Planner:
         self.problem = m if isinstance(m, Problem) else Problem.build(m, config.radius, start, goal)
         if self.problem.radius != config.radius:
             raise ValueError(f"the problem is for radius {self.problem.radius:g}, the config says {config.radius:g}")
-        self.map = self.problem.map
-        self.config = config
+        self.map, self.config = self.problem.map, config
         self.rng, self.seed = make_rng(rng)
         self.observer, self.polish = observer, polish
         self._make_sight = sight_factory(sight)
         t0 = time.perf_counter()
         self.reachable = self.problem.reachable
         self.generation, self.generations = 0, config.generations
+        self._counted = 0   # history before the last extend(): the stall rule counts what came after
         self.history: list[GenerationRecord] = []
         self.timings = dict.fromkeys(STAGES, 0.0)
         self.timings["prepare"] = time.perf_counter() - t0   # the connectivity check
@@ -68,8 +66,7 @@ class Planner:
         self.strategy: OneGraph | LegWise | None = None
         self._started, self._fallback, self._fallback_stale = False, None, True
         self._restart = False   # a leg-wise route starts again from a seed path at the next step
-        self._pool = PathPool()
-        self._result: PlanResult | None = None
+        self._pool, self._result = PathPool(), None   # the result: kept until something changes
 
     free = property(lambda self: self.problem.grown, doc="(H, W) bool: the grid planned on (grown by the radius)")
     base_free = property(lambda self: self.problem.free, doc="(H, W) bool: the grid before growing")
@@ -80,7 +77,8 @@ class Planner:
 
     @property
     def done(self) -> bool:
-        """True after the last generation, an interrupt, or a problem without any path."""
+        """True after the last generation (``config.stall`` may make one the last), an interrupt, or a
+        problem without any path."""
         return self.status is not None or self.generation >= self.generations
 
     def step(self):
@@ -105,6 +103,9 @@ class Planner:
                                   float(lengths[feasible].mean()) if feasible.any() else math.nan,
                                   float(feasible.mean()), *found.seconds)
         self.history.append(record)
+        stall = self.strategy.stalled(self.history[self._counted:])
+        if stall:   # the best path has stalled: this generation is the last
+            self.generations, self.notes = self.generation + 1, [*self.notes, stall]
         for stage, seconds in zip(("kernel", "mnhs", "ea"), found.seconds):
             self.timings[stage] += seconds
         self.generation += 1
@@ -129,21 +130,21 @@ class Planner:
     def extend(self, generations: int) -> None:
         """Allow ``generations`` more steps (a warm re-plan after :meth:`update_map`)."""
         self.generations = max(self.generations, self.generation) + int(generations)
+        self._counted = len(self.history)
         if self.status is PlanStatus.INTERRUPTED:
             self.status = None
 
     def update_map(self, free: np.ndarray, *, grown: np.ndarray | None = None, clearance: np.ndarray | None = None,
                    reseed: bool = True, start=None) -> None:
-        """A new occupancy grid (H, W) bool, the map's shape, obstacles not yet grown by the radius.
-        The population is kept and re-scored at the next step; paths found on the old grid are
-        forgotten, so no later step or result reports one the new grid blocks.
+        """A new occupancy grid (H, W) bool, the map's shape, obstacles not yet grown by the radius. The
+        population is kept and re-scored at the next step; paths found on the old grid are forgotten, so no
+        later step or result reports one the new grid blocks.
 
-        ``grown``: the same grid already grown by the radius, and ``clearance`` a lower bound of its
-        clearance field, where the caller has them cheaper (a simulator draws in only what moved);
-        every reported path is still checked exactly against ``free``. ``reseed=False``: no seed
-        path is searched for on the new grid, so a result with no EA path holding is "no path" at
-        once (a warm re-plan that must stay fast). ``start``: move the start there too
-        (:meth:`move_start`), with one connectivity check for both."""
+        ``grown``: the same grid already grown by the radius, and ``clearance`` a lower bound of its clearance
+        field, where the caller has them cheaper (a simulator draws in only what moved); every reported path
+        is still checked exactly against ``free``. ``reseed=False``: no seed path is searched for on the new
+        grid, so a result with no EA path holding is "no path" at once (a warm re-plan that must stay fast).
+        ``start``: move the start there too (:meth:`move_start`), with one connectivity check for both."""
         problem = self.problem.regridded(free, grown, clearance)
         if start is not None:
             self._move_start(start, problem)
@@ -154,9 +155,9 @@ class Planner:
         self._forget(reseed)
 
     def move_start(self, point, *, reseed: bool = True) -> None:
-        """The start moves to ``point`` (x, y) px, a float point (the robot's position). The waypoints
-        keep their places on the map; the source-goal frame turns to the new source. ``reseed`` as
-        for :meth:`update_map`."""
+        """The start moves to ``point`` (x, y) px, a float point (the robot's position). The waypoints keep
+        their places on the map; the source-goal frame turns to the new source. ``reseed`` as for
+        :meth:`update_map`."""
         self._move_start(point, self.problem)
         self._forget(reseed)
 
@@ -167,10 +168,9 @@ class Planner:
 
     def suggest(self, *polylines) -> None:
         """Put polylines (K, 2) px from the start to the goal into the population in place of its last
-        individuals (never an elite), one each: its turning points, the rest of the waypoints spread
-        along it. They need not be free: they are scored like any individual. A re-planning caller
-        hands in the plan it is driving (and detours of it), so the EA keeps that route while it
-        looks for a better one."""
+        individuals (never an elite), one each: its turning points, the rest of the waypoints spread along it.
+        They need not be free: they are scored like any individual. A re-planning caller hands in the plan it
+        is driving (and detours of it), so the EA keeps that route while it looks for a better one."""
         polylines = [np.asarray(p, dtype=np.float64).reshape(-1, 2) for p in polylines]
         if any(len(p) < 2 for p in polylines):
             raise ValueError("a suggested path needs at least its two ends")
@@ -201,8 +201,8 @@ class Planner:
         self._result = None
 
     def result(self, refine: bool | None = None) -> PlanResult:
-        """The best path so far that passes the float64 check, refined when ``refine`` says so (None:
-        as the config says; a warm re-plan that hands its plan back with :meth:`suggest` may skip it)."""
+        """The best path so far that passes the float64 check, refined when ``refine`` says so (None: as the
+        config says; a warm re-plan that hands its plan back with :meth:`suggest` may skip it)."""
         self._setup()
         if self._result is not None and refine is None:
             return self._result

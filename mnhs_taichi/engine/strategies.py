@@ -33,6 +33,14 @@ class Outcome:
     snapshot: Callable[[GenerationRecord], Snapshot]
 
 
+def stalled(history, window: int) -> bool:
+    """Has the best length of ``history`` (GenerationRecords) not got shorter in its last ``window``
+    generations (by more than 1e-9 of it)? Never while ``window`` is 0 or the best is none."""
+    if window <= 0 or len(history) <= window or not math.isfinite(history[-1].best):
+        return False
+    return not history[-1].best < history[-1 - window].best * (1.0 - 1e-9)
+
+
 class OneGraph:
     """The paper's EA on ``frame`` (the rotated source-goal frame) with ``beta`` waypoints per
     individual; the first population is seeded from ``seed_path`` (px, or None) by the config's
@@ -47,6 +55,13 @@ class OneGraph:
         self.breeding = ea.Breeding(size=config.population, elite=config.elite, crossover=config.crossover)
         self.scorer = Scorer(config.alpha, config.stop)
         self.population = seeding.first_population(frame, config, beta, seed_path, rng)
+
+    def stalled(self, history) -> str:
+        """The note that ends a run whose best path has not got shorter in the last ``config.stall``
+        generations of ``history`` (since the run began or was extended), else ""."""
+        if not stalled(history, self.config.stall):
+            return ""
+        return f"stopped at generation {history[-1].generation + 1}: no shorter path in {self.config.stall}"
 
     def step(self, sight, source, target, generation: int, generations: int, pool) -> Outcome:
         config = self.config
@@ -106,6 +121,9 @@ class LegWise:
     @property
     def individuals_per_leg(self) -> int:
         return self.legs.size
+
+    def stalled(self, history) -> str:
+        return ""   # each leg has its generations (``legs.leg_generations``): no early stop
 
     def step(self, sight, source, target, generation: int, generations: int, pool) -> Outcome:
         found = self.legs.step(sight, self.config.alpha, self.config.stop, time.perf_counter)

@@ -11,8 +11,9 @@ STAGE_NAMES = {"seed": "seed path (coarse-grid MNHS)", "search": "grid MNHS sear
 
 
 class Progress:
-    """The planner's stages; the generations' bar counts the generations that will run (the
-    leg-wise EA runs a fifth of the configured ones), as the run announces them."""
+    """The planner's stages; the generations' bar counts the generations that may run (the
+    leg-wise EA runs a fifth of the configured ones), as the run announces them; a run whose best
+    path stalls (``PlannerConfig.stall``) ends sooner, and says so in its notes."""
 
     def __init__(self, total: int, enabled: bool | None = None):
         self.total = total

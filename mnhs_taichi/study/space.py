@@ -13,9 +13,10 @@ from dataclasses import replace
 from mnhs_taichi.config import PlannerConfig
 
 PARAMS = ("alpha", "beta", "population", "generations", "crossover", "mutation")
-# Section VI of the paper; the rest of the config is the planner's default.
+# Section VI of the paper; the rest of the config is the planner's default, but for the early stop:
+# the study weighs the number of generations, so every one of them runs.
 PAPER = replace(PlannerConfig(), alpha=2, beta=5, population=125, generations=100, crossover=0.78, mutation=0.06,
-                legs=False)
+                legs=False, stall=0)
 
 # name: (low, high, step or None, log)
 RANGES = {
