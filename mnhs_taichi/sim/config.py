@@ -7,7 +7,8 @@ from mnhs_taichi.config import ConfigError, PlannerConfig
 
 # The first plan's (and a scratch re-plan's). One graph per individual (legs=False): the warm
 # re-plan hands the plan it drives back with Planner.suggest, which the leg-wise EA does not take.
-# No exact polish: it can take most of a second on a large map, far beyond a re-plan's budget.
+# No exact polish: it can take most of a second on a large map, far beyond a re-plan's budget; no
+# early stop: a re-plan runs the generations it is given.
 SIM_PLANNER = PlannerConfig(population=25, generations=20, beta=8, alpha=1, legs=False, polish=0.0, stall=0)
 
 
