@@ -71,6 +71,8 @@ def polyanya(binary: Path, meshes: Path, rows) -> dict:
                 done = subprocess.run([str(binary), str(mesh), str(scen)], capture_output=True, text=True, timeout=3600)
             except OSError as error:
                 raise SystemExit(f"movingai.py: error: cannot run {binary}: {error.strerror}") from None
+            except subprocess.TimeoutExpired:
+                raise SystemExit(f"movingai.py: error: {binary} on {mesh.name}: no answer in an hour") from None
             answers = [line.split(";") for line in done.stdout.splitlines() if line[:1].isdigit()]
             if done.returncode != 0 or len(answers) != len(mine):
                 raise SystemExit(f"movingai.py: error: {binary} on {mesh.name}: exit status {done.returncode}, "
