@@ -49,6 +49,7 @@ def build_parser():
 
     from mnhs_taichi.config import options
     from mnhs_taichi.runtime import ARCHES
+    from mnhs_taichi.sim.config import REPLANNERS
 
     class Parser(argparse.ArgumentParser):
         def error(self, message):
@@ -66,7 +67,7 @@ def build_parser():
                      "scenario's also shifts the obstacles' phases; a bare name not in this folder is a "
                      "shipped scenario (maps/scenarios/)")
     sim.add_argument("--metrics", type=Path, metavar="FILE.json", help="with --scenario: write the run's metrics to FILE.json")
-    sim.add_argument("--replan", choices=("warm", "scratch", "grid", "dstar"), default="warm",
+    sim.add_argument("--replan", choices=REPLANNERS, default="warm",
                      help="with --scenario: warm (one planner kept all run long, default), scratch (a new "
                      "planner at every re-plan), grid (grid A* from the robot's cell) or dstar (D* Lite, "
                      "kept all run long)")

@@ -28,10 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
+from mnhs_taichi.sim.config import REPLANNERS
+
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "maps" / "scenarios"
 RESULTS = ROOT / "benchmarks" / "results"
-REPLANNERS = ("warm", "scratch", "grid", "dstar")
 SHADOW_MOST = 4   # re-plans of one run checked against the scratch planner in shadow
 
 

@@ -9,7 +9,6 @@ changed since the last call.
 
 import numpy as np
 
-INF = 1.0e308
 BUDGET = 1 << 30     # expansions a call may take (a 1000 x 1000 grid has 10^6 cells)
 
 
@@ -22,7 +21,7 @@ class DStarLite:
         self.stride = free.shape[1] + 2
         self.cells = self._padded(free)
         n = len(self.cells)
-        self.g, self.rhs = np.full(n, INF), np.full(n, INF)
+        self.g, self.rhs = np.full(n, dstar.INF), np.full(n, dstar.INF)
         self.key = np.full((n, 2), -1.0)
         self.heap_k, self.heap_node = np.zeros((max(n // 8, 1024), 2)), np.zeros(max(n // 8, 1024), dtype=np.int32)
         self.istate, self.fstate = np.zeros(4, dtype=np.int32), np.zeros(1)

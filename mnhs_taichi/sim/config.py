@@ -5,6 +5,8 @@ from dataclasses import dataclass, field, fields
 
 from mnhs_taichi.config import ConfigError, PlannerConfig
 
+REPLANNERS = ("warm", "scratch", "grid", "dstar")   # --replan: sim/replanners.py, one class each
+
 # The first plan's (and a scratch re-plan's). One graph per individual (legs=False): the warm
 # re-plan hands the plan it drives back with Planner.suggest, which the leg-wise EA does not take.
 # No exact polish: it can take most of a second on a large map, far beyond a re-plan's budget; no

@@ -30,12 +30,9 @@ from mnhs_taichi.geometry.polyline import nearest_segment
 from mnhs_taichi.maps.grid import cell_centre
 from mnhs_taichi.search.incremental import DStarLite
 from mnhs_taichi.search.mnhs import mnhs_grid
-from mnhs_taichi.sim.config import SimConfig
+from mnhs_taichi.sim.config import REPLANNERS, SimConfig
 from mnhs_taichi.sim.repair import repair, taut
 from mnhs_taichi.sim.world import Sensed
-
-REPLANNERS = ("warm", "scratch", "grid", "dstar")
-
 
 def detours(plan: np.ndarray, zone: Sensed, radius: float, most: int = SimConfig().detours) -> list:
     """Ways around the obstacle zones that ``plan`` crosses (nearest first, at most ``most``): for
