@@ -10,7 +10,9 @@ For every row (or every K-th): the exact optimum (from the independent reference
   planner's path; a path within 1e-6 of the optimum counts as in it, a tie), and whether its EA
   ran leg by leg (``legs.py``);
 - the exact planner of this project (``planner="exact"``): its time and whether it matches the
-  reference to 1e-6;
+  reference to 1e-6, twice: as the app runs it (one query, corners expanded lazily), and on the map
+  prepared for many queries (``mnhs_taichi.exact.prepare``: the sparse visibility graph built once
+  per map, after that map's rows, its build time in the summary, as Polyanya's mesh is built once);
 - 8-connected grid MNHS with alpha = 1 (A*): its time;
 - with ``--polyanya BIN --meshes DIR``: Polyanya (Cui, Harabor and Grastien, IJCAI 2017), the exact
   any-angle planner on navigation meshes, on the same rows in the same run, and our two planners'
@@ -35,8 +37,11 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from mnhs_taichi import PlannerConfig, plan
 from mnhs_taichi.output.files import write_atomic
+from mnhs_taichi.exact import prepare, shortest_path
 from mnhs_taichi.geometry.homotopy import obstacle_points, same_class
 from mnhs_taichi.maps import load_map
 
@@ -110,59 +115,83 @@ def main(argv=None) -> int:
     warm = rows[0]
     for planner in ("ea", "exact"):
         timed(maps[warm["map"]], warm, PlannerConfig(planner=planner, generations=2), args.seed)
+    tiny = np.ones((8, 8), dtype=bool)   # the prepared map's kernels too, on a wall
+    tiny[4, 1:7] = False
+    prepare(tiny)
+    shortest_path(tiny, (0.5, 0.5), (7.5, 7.5))
 
     header = ("| map | scen | exact px | default / exact | EA / exact | optimal class | legs | fallback | default s "
-              "| stages s (seed, generations, refine) | exact planner s | exact ok | grid A* s |")
-    rule = "|---|---:|---:|---:|---:|---|---|---|---:|---|---:|---|---:|"
+              "| stages s (seed, generations, refine) | exact planner s | exact ok | prepared exact ms | prepared ok "
+              "| grid A* s |")
+    rule = "|---|---:|---:|---:|---:|---|---|---|---:|---|---:|---|---:|---|---:|"
     if rival:
-        header += " Polyanya ms | Polyanya / exact | exact / Polyanya time | default / Polyanya time |"
-        rule += "---:|---:|---:|---:|"
+        header += (" Polyanya ms | Polyanya / exact | exact / Polyanya time | prepared exact / Polyanya time "
+                   "| default / Polyanya time |")
+        rule += "---:|---:|---:|---:|---:|"
     lines = [header, rule]
     obstacles = {name: obstacle_points(m.free) for name, m in maps.items()}
     in_class, by_kind, slower = 0, {}, []
     ratios, ea_ratios, fallbacks, times, exact_times, grid_times, mismatches = [], [], 0, [], [], [], 0
-    rival_times, rival_lengths, exact_over, default_over = [], [], [], []
-    for k, row in enumerate(rows):
-        grid_map, exact = maps[row["map"]], row["exact"]
-        fused, t_fused = timed(grid_map, row, PlannerConfig(), args.seed)
-        ours, t_exact = timed(grid_map, row, PlannerConfig(planner="exact"), args.seed)
-        _grid, t_grid = timed(grid_map, row, PlannerConfig(planner="mnhs", alpha=1), args.seed)
-        ratio = fused.length / exact
-        ea_ratio = fused.ea_length / exact
-        fell_back = any(FALLBACK in note for note in fused.notes)
-        in_legs = any("evolved in legs" in note for note in fused.notes)
-        optimal_class = ratio <= 1 + 1e-6 or same_class(fused.path, ours.path, grid_map.free, obstacles[row["map"]])
-        in_class += optimal_class
-        kind = by_kind.setdefault(row["map"].removesuffix(".map"), [0, 0, []])
-        kind[0] += optimal_class
-        kind[1] += 1
-        kind[2].append(ratio)
-        slower.append(t_fused / max(t_grid, 1e-9))
-        matches = abs(ours.length - exact) <= 1e-6 * exact + 2e-6
-        ratios.append(ratio)
-        times.append(t_fused)
-        exact_times.append(t_exact)
-        grid_times.append(t_grid)
-        fallbacks += fell_back
-        mismatches += not matches
-        if math.isfinite(ea_ratio):
-            ea_ratios.append(ea_ratio)
-        t = fused.timings
-        generations = t.get("kernel", 0.0) + t.get("mnhs", 0.0) + t.get("ea", 0.0)
-        stages = f"{t.get('seed', 0.0):.2f}, {generations:.2f}, {t.get('refine', 0.0):.2f}"
-        line = (f"| {row['map'].removesuffix('.map')} | {row['scen_index']} | {exact:.3f} | {ratio:.6f} | "
-                f"{ea_ratio:.4f} | {'yes' if optimal_class else 'no'} | {f'beta {fused.beta}' if in_legs else 'no'} | "
-                f"{'yes' if fell_back else 'no'} | {t_fused:.2f} | {stages} | {t_exact:.3f} | "
-                f"{'yes' if matches else 'NO'} | {t_grid:.3f} |")
-        if rival:
-            t_rival, rival_length = rival[row["map"], row["scen_index"]]
-            rival_times.append(t_rival)
-            rival_lengths.append(rival_length / exact)
-            exact_over.append(t_exact / t_rival)
-            default_over.append(t_fused / t_rival)
-            line += f" {1e3 * t_rival:.3f} | {rival_length / exact:.8f} | {exact_over[-1]:.0f}x | {default_over[-1]:.0f}x |"
-        lines.append(line)
-        print(f"[{k + 1}/{len(rows)}] {line}", file=sys.stderr, flush=True)
+    rival_times, rival_lengths, exact_over, prepared_over, default_over = [], [], [], [], []
+    prepared_times, builds = [], {}
+
+    def matches(result, exact):
+        return abs(result.length - exact) <= 1e-6 * exact + 2e-6
+
+    for name in maps:   # the rows map by map: the lazy runs first, then the map prepared
+        grid_map, mine = maps[name], [row for row in rows if row["map"] == name]
+        cells = []
+        for row in mine:
+            fused, t_fused = timed(grid_map, row, PlannerConfig(), args.seed)
+            ours, t_exact = timed(grid_map, row, PlannerConfig(planner="exact"), args.seed)
+            _grid, t_grid = timed(grid_map, row, PlannerConfig(planner="mnhs", alpha=1), args.seed)
+            cells.append((fused, t_fused, ours, t_exact, t_grid))
+            print(f"[{len(times) + len(cells)}/{len(rows)}] {name} {row['scen_index']}: default {t_fused:.2f} s, "
+                  f"exact {t_exact:.3f} s", file=sys.stderr, flush=True)
+        t0 = time.perf_counter()
+        visibility = prepare(grid_map)
+        builds[name] = (time.perf_counter() - t0, len(visibility.nodes), visibility.edges)
+        for row, (fused, t_fused, ours, t_exact, t_grid) in zip(mine, cells):
+            prepared, t_prepared = timed(grid_map, row, PlannerConfig(planner="exact"), args.seed)
+            exact = row["exact"]
+            ratio = fused.length / exact
+            ea_ratio = fused.ea_length / exact
+            fell_back = any(FALLBACK in note for note in fused.notes)
+            in_legs = any("evolved in legs" in note for note in fused.notes)
+            optimal_class = ratio <= 1 + 1e-6 or same_class(fused.path, ours.path, grid_map.free, obstacles[name])
+            in_class += optimal_class
+            kind = by_kind.setdefault(name.removesuffix(".map"), [0, 0, []])
+            kind[0] += optimal_class
+            kind[1] += 1
+            kind[2].append(ratio)
+            slower.append(t_fused / max(t_grid, 1e-9))
+            ratios.append(ratio)
+            times.append(t_fused)
+            exact_times.append(t_exact)
+            prepared_times.append(t_prepared)
+            grid_times.append(t_grid)
+            fallbacks += fell_back
+            mismatches += (not matches(ours, exact)) + (not matches(prepared, exact))
+            if math.isfinite(ea_ratio):
+                ea_ratios.append(ea_ratio)
+            t = fused.timings
+            generations = t.get("kernel", 0.0) + t.get("mnhs", 0.0) + t.get("ea", 0.0)
+            stages = f"{t.get('seed', 0.0):.2f}, {generations:.2f}, {t.get('refine', 0.0):.2f}"
+            line = (f"| {name.removesuffix('.map')} | {row['scen_index']} | {exact:.3f} | {ratio:.6f} | "
+                    f"{ea_ratio:.4f} | {'yes' if optimal_class else 'no'} | {f'beta {fused.beta}' if in_legs else 'no'} | "
+                    f"{'yes' if fell_back else 'no'} | {t_fused:.2f} | {stages} | {t_exact:.3f} | "
+                    f"{'yes' if matches(ours, exact) else 'NO'} | {1e3 * t_prepared:.2f} | "
+                    f"{'yes' if matches(prepared, exact) else 'NO'} | {t_grid:.3f} |")
+            if rival:
+                t_rival, rival_length = rival[name, row["scen_index"]]
+                rival_times.append(t_rival)
+                rival_lengths.append(rival_length / exact)
+                exact_over.append(t_exact / t_rival)
+                prepared_over.append(t_prepared / t_rival)
+                default_over.append(t_fused / t_rival)
+                line += (f" {1e3 * t_rival:.3f} | {rival_length / exact:.8f} | {exact_over[-1]:.0f}x | "
+                         f"{prepared_over[-1]:.1f}x | {default_over[-1]:.0f}x |")
+            lines.append(line)
 
     def spread(values, fmt):
         return f"median {fmt(statistics.median(values))}, max {fmt(max(values))}" if values else "none"
@@ -177,8 +206,11 @@ def main(argv=None) -> int:
          + "; ".join(f"{name} {a}/{b}, {max(r):.6f}" for name, (a, b, r) in by_kind.items())),
         f"- seed-path fallback used on {fallbacks} of {n}",
         f"- default planner time: {spread(times, lambda v: f'{v:.2f} s')}; {sum(t <= 1.0 for t in times)} of {n} within 1 s",
-        (f"- exact planner: {n - mismatches} of {n} equal to the reference to 1e-6; "
-         f"time {spread(exact_times, lambda v: f'{v:.3f} s')}"),
+        (f"- exact planner: {2 * n - mismatches} of {2 * n} runs equal to the reference to 1e-6; one query (lazy) "
+         f"{spread(exact_times, lambda v: f'{v:.3f} s')}; on the prepared map "
+         f"{spread(prepared_times, lambda v: f'{1e3 * v:.1f} ms')}"),
+        ("- preparing a map for exact queries (corners, visibility edges, seconds): "
+         + "; ".join(f"{name.removesuffix('.map')} {c}, {e}, {t:.2f} s" for name, (t, c, e) in builds.items())),
         (f"- grid A* (MNHS alpha 1, 8-connected): {spread(grid_times, lambda v: f'{v:.3f} s')}; "
          f"default / grid A* time: {spread(slower, lambda v: f'{v:.1f}x')}"),
     ]
@@ -186,7 +218,8 @@ def main(argv=None) -> int:
         summary.append(
             f"- Polyanya ({args.polyanya}): length / exact {spread(rival_lengths, lambda v: f'{v:.8f}')} "
             f"(least {min(rival_lengths):.8f}); time {spread(rival_times, lambda v: f'{1e3 * v:.2f} ms')}; "
-            f"our exact planner's time / Polyanya's {spread(exact_over, lambda v: f'{v:.0f}x')}; "
+            f"our exact planner's time / Polyanya's: one query {spread(exact_over, lambda v: f'{v:.0f}x')}, "
+            f"on the prepared map {spread(prepared_over, lambda v: f'{v:.1f}x')}; "
             f"the default planner's / Polyanya's {spread(default_over, lambda v: f'{v:.0f}x')}")
     text = "\n".join(summary) + "\n\n" + "\n".join(lines) + "\n"
     print(text)

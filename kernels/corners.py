@@ -18,6 +18,7 @@ import numpy as np
 import taichi as ti
 
 from kernels.shadows import BINS, box_hidden, fill, point_hidden
+from kernels.tiles import box_gap, tile_span
 
 
 @ti.func
@@ -41,7 +42,7 @@ def _room(clearance: ti.types.ndarray(dtype=ti.f32, ndim=2), x_major: ti.i32, v:
 
 
 @ti.func
-def _func_sight(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.types.ndarray(dtype=ti.f32, ndim=2),
+def func_sight(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.types.ndarray(dtype=ti.f32, ndim=2),
                 ax: ti.i64, ay: ti.i64, bx: ti.i64, by: ti.i64) -> ti.i32:
     """1 if the segment between doubled points a and b is free by the exact rule, else 0.
 
@@ -104,7 +105,7 @@ def _func_sight(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.types
 
 
 @ti.func
-def _probes_free(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), ax: ti.i64, ay: ti.i64, bx: ti.i64,
+def probes_free(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), ax: ti.i64, ay: ti.i64, bx: ti.i64,
                  by: ti.i64) -> ti.i32:
     """0 if one of the points a + k/8 (b - a), k = 1..7, lies strictly inside an obstacle cell (then
     the segment is blocked), else 1 (undecided). In units of 1/8 doubled px the points are integers,
@@ -123,14 +124,7 @@ def _kernel_sight(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.typ
                   a: ti.types.ndarray(dtype=ti.i64, ndim=2), b: ti.types.ndarray(dtype=ti.i64, ndim=2),
                   out: ti.types.ndarray(dtype=ti.u8, ndim=1)):
     for k in range(a.shape[0]):
-        out[k] = ti.cast(_func_sight(grid, clearance, a[k, 0], a[k, 1], b[k, 0], b[k, 1]), ti.u8)
-
-
-@ti.func
-def _box_gap(x: ti.f64, y: ti.f64, x0: ti.f64, y0: ti.f64, x1: ti.f64, y1: ti.f64) -> ti.f64:
-    dx = ti.max(ti.max(x0 - x, x - x1), 0.0)
-    dy = ti.max(ti.max(y0 - y, y - y1), 0.0)
-    return ti.sqrt(dx * dx + dy * dy)
+        out[k] = ti.cast(func_sight(grid, clearance, a[k, 0], a[k, 1], b[k, 0], b[k, 1]), ti.u8)
 
 
 @ti.kernel
@@ -150,7 +144,7 @@ def _kernel_expand(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.ty
     n_tiles = tiles.shape[0]
     hits[0, 0] = 0
     for k in range(batch.shape[0]):
-        fill(grid, nodes, batch, shadow, k)
+        fill(grid, shadow, k, nodes[batch[k, 0], 0], nodes[batch[k, 0], 1])
     for kt in range(batch.shape[0] * n_tiles):
         k = kt // n_tiles
         t = kt % n_tiles
@@ -166,9 +160,9 @@ def _kernel_expand(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.ty
         x1 = ti.cast(tiles[t, 2], ti.f64)
         y1 = ti.cast(tiles[t, 3], ti.f64)
         # Can any node of the tile lie on a path under the bound? (A lower bound, rounded down.)
-        gap = _box_gap(ti.cast(vx, ti.f64), ti.cast(vy, ti.f64), x0, y0, x1, y1)
+        gap = box_gap(ti.cast(vx, ti.f64), ti.cast(vy, ti.f64), x0, y0, x1, y1)
         reach = 0.5 * gap + ti.max(
-            0.5 * _box_gap(ti.cast(gx, ti.f64), ti.cast(gy, ti.f64), x0, y0, x1, y1), tile_h[t])
+            0.5 * box_gap(ti.cast(gx, ti.f64), ti.cast(gy, ti.f64), x0, y0, x1, y1), tile_h[t])
         # Is any of the tile on the side the path turns to? (The cross product is linear: its
         # largest value over the box is at a box corner.)
         turn = ti.cast(1, ti.i64)
@@ -177,15 +171,7 @@ def _kernel_expand(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.ty
                                  (ax * (tiles[t, 3] - vy) - ay * (tiles[t, 0] - vx)) * side),
                           ti.max((ax * (tiles[t, 1] - vy) - ay * (tiles[t, 2] - vx)) * side,
                                  (ax * (tiles[t, 3] - vy) - ay * (tiles[t, 2] - vx)) * side))
-        # Tangent at c needs dx dy sx sy <= 0: a box wholly in one open quadrant of the node keeps
-        # one kind of corner only. A tile's nodes are [first, split) with sx sy > 0, [split, mixed)
-        # the start and goal, [mixed, end) with sx sy < 0.
-        lo = tiles[t, 4]
-        hi = tiles[t, 7]
-        if (tiles[t, 0] > vx and tiles[t, 1] > vy) or (tiles[t, 2] < vx and tiles[t, 3] < vy):
-            lo = tiles[t, 5]   # dx dy > 0 all over the box: sx sy < 0 only (and the start and goal)
-        elif (tiles[t, 0] > vx and tiles[t, 3] < vy) or (tiles[t, 2] < vx and tiles[t, 1] > vy):
-            hi = tiles[t, 6]   # dx dy < 0: sx sy > 0 only (and the start and goal)
+        lo, hi, _ = tile_span(tiles, t, vx, vy)
         if g_node + reach * (1.0 - 1e-12) < bound and turn > 0 and lo < hi:  # noqa: SIM102
             if box_hidden(shadow, k, vx, vy, tiles[t, 0], tiles[t, 1], tiles[t, 2], tiles[t, 3], gap) == 0:
                 for c in range(ti.cast(lo, ti.i32), ti.cast(hi, ti.i32)):
@@ -200,8 +186,8 @@ def _kernel_expand(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), clearance: ti.ty
                         length = 0.5 * ti.sqrt(ti.cast(dx * dx + dy * dy, ti.f64))
                         # (Taichi evaluates both sides of `and`: the walk needs an `if` of its own.)
                         if g_node + length < state[c, 1] and g_node + length + state[c, 0] < bound:  # noqa: SIM102
-                            if point_hidden(shadow, k, dx, dy) == 0 and _probes_free(grid, vx, vy, nodes[c, 0], nodes[c, 1]) == 1:  # noqa: SIM102
-                                if _func_sight(grid, clearance, vx, vy, nodes[c, 0], nodes[c, 1]) == 1:
+                            if point_hidden(shadow, k, dx, dy) == 0 and probes_free(grid, vx, vy, nodes[c, 0], nodes[c, 1]) == 1:  # noqa: SIM102
+                                if func_sight(grid, clearance, vx, vy, nodes[c, 0], nodes[c, 1]) == 1:
                                     m = ti.atomic_add(hits[0, 0], 1)
                                     if m < steps.shape[0]:   # beyond: counted, not kept (the caller retries)
                                         hits[m + 1, 0] = k
@@ -226,30 +212,11 @@ def sight(grid: np.ndarray, clearance: np.ndarray, a: np.ndarray, b: np.ndarray)
     return out.astype(bool)
 
 
-def tiles(points: np.ndarray, quadrant: np.ndarray, size: int = 32) -> tuple[np.ndarray, np.ndarray]:
-    """Group doubled ``points`` (N, 2) with their ``quadrant`` (N, 2) into square tiles of ``size``
-    doubled units, each tile's corners with sx sy > 0 first, then the start and goal, then sx sy < 0:
-    ``(order, tiles)``, ``points[order]`` in that order and ``tiles`` (T, 8) as :func:`expand` takes
-    them."""
-    key = (points[:, 1] // size) * (int(points[:, 0].max()) // size + 1) + points[:, 0] // size
-    kind = 1 - np.sign(quadrant[:, 0] * quadrant[:, 1])   # 0: sx sy > 0, 1: start/goal, 2: sx sy < 0
-    order = np.lexsort((kind, key))
-    key, kind = key[order], kind[order]
-    first = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
-    end = np.r_[first[1:], len(key)]
-    counts = np.stack([np.add.reduceat((kind == k).astype(np.int64), first) for k in range(3)], axis=1)
-    ordered = points[order]
-    boxes = np.stack([np.minimum.reduceat(ordered[:, 0], first), np.minimum.reduceat(ordered[:, 1], first),
-                      np.maximum.reduceat(ordered[:, 0], first), np.maximum.reduceat(ordered[:, 1], first),
-                      first, first + counts[:, 0], first + counts[:, 0] + counts[:, 1], end], axis=1)
-    return order, np.ascontiguousarray(boxes, dtype=np.int64)
-
-
 def expand(grid, clearance, nodes, tiles, state, tile_h, batch, hits, steps, goal, bound: float):
     """Expand the nodes of ``batch`` (K, 3) = (node, arrival x, arrival y) at once: for each, the nodes
     ``c`` it sees that are tangent at c, taut at the node for its arrival and improve ``g``
     (``state[:, 1]``) under ``bound``, with the heuristic ``state[:, 0]`` toward the doubled point
-    ``goal`` (``tile_h``: its least value in each tile). ``nodes`` grouped by :func:`tiles`; ``hits`` (K N + 1, 2) int64 and ``steps`` (K N)
+    ``goal`` (``tile_h``: its least value in each tile). ``nodes`` grouped by ``tiles.tiles``; ``hits`` (K N + 1, 2) int64 and ``steps`` (K N)
     scratch (at least N + 1 and N long). Returns ``(k, c, length)`` arrays sorted by k, then c, or
     None when there were more hits than ``steps`` holds."""
     batch = np.ascontiguousarray(batch, dtype=np.int64)

@@ -62,13 +62,11 @@ def _spread(x0: ti.f64, y0: ti.f64, x1: ti.f64, y1: ti.f64):
 
 
 @ti.func
-def fill(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), nodes: ti.types.ndarray(dtype=ti.i64, ndim=2),
-         batch: ti.types.ndarray(dtype=ti.i64, ndim=2), shadow: ti.types.ndarray(dtype=ti.f64, ndim=2), k: ti.i32):
-    """``shadow[k]`` for node ``batch[k, 0]``."""
+def fill(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), shadow: ti.types.ndarray(dtype=ti.f64, ndim=2), k: ti.i32,
+         vx: ti.i64, vy: ti.i64):
+    """``shadow[k]`` for the doubled point (vx, vy)."""
     for b in range(BINS):
         shadow[k, b] = FAR
-    vx = nodes[batch[k, 0], 0]
-    vy = nodes[batch[k, 0], 1]
     for dr, dc in ti.ndrange((-REACH, REACH + 1), (-REACH, REACH + 1)):
         row = vy // 2 + dr
         col = vx // 2 + dc
@@ -88,7 +86,7 @@ def fill(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), nodes: ti.types.ndarray(dt
 def _kernel_shadows(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), nodes: ti.types.ndarray(dtype=ti.i64, ndim=2),
                     batch: ti.types.ndarray(dtype=ti.i64, ndim=2), shadow: ti.types.ndarray(dtype=ti.f64, ndim=2)):
     for k in range(batch.shape[0]):
-        fill(grid, nodes, batch, shadow, k)
+        fill(grid, shadow, k, nodes[batch[k, 0], 0], nodes[batch[k, 0], 1])
 
 
 @ti.func

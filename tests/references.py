@@ -1,8 +1,10 @@
 """Independent references the tests compare the searches with: textbook Dijkstra on a dense graph
-and on the grid's cell moves (heapq, no code of the package)."""
+and on the grid's cell moves, and the exact sight rule in rationals (heapq, fractions, no code of
+the package)."""
 
 import heapq
 import math
+from fractions import Fraction
 
 import numpy as np
 
@@ -81,3 +83,40 @@ def axis_interval(a, d, lo, hi):
     t_lo = np.where(flat, np.where(inside, -math.inf, math.inf), np.minimum(t1, t2))
     t_hi = np.where(flat, np.where(inside, math.inf, -math.inf), np.maximum(t1, t2))
     return t_lo, t_hi
+
+
+def reference_free(free: np.ndarray, a, b) -> bool:
+    """The exact rule by brute force in rationals: the segment a-b (x, y) enters no open obstacle
+    square (the outside included), runs along no edge between two obstacle cells and passes no
+    point where two obstacle cells touch diagonally."""
+    height, width = free.shape
+    blocked = np.pad(~free, 1, constant_values=True)   # blocked[r + 1, c + 1] is cell (r, c)
+    (ax, ay), (bx, by) = (Fraction(v) for v in a), (Fraction(v) for v in b)
+    dx, dy = bx - ax, by - ay
+
+    def at(t):
+        return ax + t * dx, ay + t * dy
+
+    for r, c in zip(*np.nonzero(blocked)):
+        x0, y0 = c - 1, r - 1
+        ix, iy = (tuple(t.item() for t in axis_interval(p, d, lo, lo + 1)) for p, d, lo in ((ax, dx, x0), (ay, dy, y0)))
+        t0, t1 = max(ix[0], iy[0], 0), min(ix[1], iy[1], 1)
+        if t1 > t0:
+            x, y = at((t0 + t1) / 2)
+            if x0 < x < x0 + 1 and y0 < y < y0 + 1:
+                return False
+            # Along an edge of this square: is the square on the other side blocked too?
+            if x in (x0, x0 + 1) and dx == 0 and blocked[r, c + (1 if x == x0 + 1 else -1)]:
+                return False
+            if y in (y0, y0 + 1) and dy == 0 and blocked[r + (1 if y == y0 + 1 else -1), c]:
+                return False
+    for j in range(height + 1):
+        for i in range(width + 1):
+            ul, ur = blocked[j, i], blocked[j, i + 1]
+            dl, dr = blocked[j + 1, i], blocked[j + 1, i + 1]
+            if not ((ul and dr) or (ur and dl)):
+                continue
+            cross = (i - ax) * dy - (j - ay) * dx
+            if cross == 0 and min(ax, bx) <= i <= max(ax, bx) and min(ay, by) <= j <= max(ay, by):
+                return False
+    return True

@@ -102,6 +102,28 @@ def test_steep_and_shallow_segments_are_symmetric():
     np.testing.assert_array_equal(forward, segments_blocked(free.T, a[:, ::-1], b[:, ::-1]))
 
 
+def test_many_segments_at_once_answer_as_one_at_a_time():
+    """``segments_blocked`` walks every segment's strips in one pass: the same answers as
+    ``segment_blocked`` one by one, on lattice points, grid lines, points, the border, off the map
+    and not finite."""
+    rng = np.random.default_rng(9)
+    answers = set()
+    for trial in range(40):
+        free = random_grid(rng, (12, 15), 0.2)
+        if trial % 2:   # on the half lattice: along grid lines, through corners and pinch points
+            a = rng.integers(-2, 32, (150, 2)) / 2.0
+            b = a + rng.integers(-12, 13, (150, 2)) / 2.0
+        else:
+            a, b = rng.uniform(-0.5, 15.5, (2, 150, 2))
+        a[::13] = b[::13]           # points
+        a[3], b[5] = (np.nan, 1.0), (2.0, np.inf)
+        got = segments_blocked(free, a, b)
+        want = [segment_blocked(free, p, q) for p, q in zip(a, b)]
+        assert got.tolist() == want
+        answers.update(want)
+    assert answers == {True, False}
+
+
 def test_reference_agrees_with_dense_sampling_away_from_the_eps_band():
     """An independent check: dense sampling plus a distance test to every obstacle square."""
     rng = np.random.default_rng(11)

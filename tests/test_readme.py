@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from conftest import PROJECT
 
+from mnhs_taichi import PlannerConfig, plan
 from mnhs_taichi.geometry import validate_path
 
 pytestmark = pytest.mark.usefixtures("taichi_cpu")
@@ -26,3 +27,9 @@ def test_the_python_section_runs(monkeypatch):
     assert res.length == pytest.approx(np.hypot(154.5 - 20.3, 60.5 - 61.7), rel=1e-12)
     assert optimum == pytest.approx(149.0, rel=1e-12)   # the exact planner's, cell centre to cell centre
     assert validate_path(free, namespace["slow_but_exact"].path)
+    # The prepared map's answers are the lazy search's (the kept graphs dropped first).
+    from mnhs_taichi.exact.corners import _GRAPHS
+
+    _GRAPHS.clear()
+    lazy = [plan(free, s, g, PlannerConfig(planner="exact")).length for s, g in namespace["ends"]]
+    assert namespace["optima"] == pytest.approx(lazy, rel=1e-12)

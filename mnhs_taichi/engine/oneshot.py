@@ -31,7 +31,11 @@ class SearchPlanner:
         self.map = self.problem.map
         self.config, self.seed, self.observer = config, seed, observer
         self.free, self.start, self.goal = self.problem.grown, self.problem.start, self.problem.goal
-        self.reachable = self.problem.reachable
+
+    @property
+    def reachable(self) -> bool:
+        """Are the start and goal connected at all (then the search runs)?"""
+        return self.problem.reachable
 
     def _search(self, should_stop) -> tuple[np.ndarray, int, str | None]:
         """``(path px, expanded, note)`` of one search; raises SearchInterrupted."""

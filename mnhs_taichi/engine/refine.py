@@ -19,7 +19,7 @@ float64 reference, so the result is a valid path and never longer than the input
 
 import numpy as np
 
-from mnhs_taichi.geometry import path_length, segment_blocked
+from mnhs_taichi.geometry import path_length, segments_blocked
 from mnhs_taichi.sight import Sight
 
 # px off the corner. Small, since a maze path bends at a thousand corners and each costs up to
@@ -35,10 +35,6 @@ _BLOCK = 16        # anchors whose windows one launch looks at
 _TOLERANCE = 1e-6
 
 
-def _free(free, a, b) -> bool:
-    return not segment_blocked(free, a, b)
-
-
 def shortcut(sight: Sight, path: np.ndarray, lookahead: int = _LOOKAHEAD) -> np.ndarray:
     """Join each kept waypoint to the farthest later one in line of sight, keeping the ends (string
     pulling); the kernel proposes, float64 confirms. Consecutive waypoints must see each other.
@@ -48,32 +44,45 @@ def shortcut(sight: Sight, path: np.ndarray, lookahead: int = _LOOKAHEAD) -> np.
     maze route's thousand waypoints would be a thousand launches one by one), and again from where
     the walk leaves them: the same questions as one anchor at a time, far fewer launches."""
     offsets = np.arange(2, lookahead + 2)
-    seen, first = np.zeros((0, lookahead), dtype=bool), 0
+    reach, first = np.zeros(0, dtype=np.int64), 0
     kept = [0]
     i = 0
     while i < len(path) - 1:
-        if not first <= i < first + len(seen):
+        if not first <= i < first + len(reach):
             first, anchors = i, np.arange(i, min(i + _BLOCK, len(path)))
             row, later = np.nonzero(anchors[:, None] + offsets[None, :] < len(path))
             seen = np.zeros((len(anchors), lookahead), dtype=bool)
             if len(row):
                 seen[row, later] = sight.segments(path[anchors[row]], path[anchors[row] + offsets[later]])
-        j = i + 1  # consecutive waypoints of a valid path see each other
-        for k in (i + offsets[seen[i - first]])[::-1][:_TRIES]:
-            if _free(sight.free, path[i], path[k]):
-                j = int(k)
-                break
+            # Each anchor's farthest seen waypoints first: its first _TRIES the float64 check accepts.
+            seen = seen[:, ::-1]
+            owners = np.repeat(np.arange(len(anchors)), lookahead)
+            ahead = (anchors[:, None] + offsets[::-1][None, :]).ravel()
+            choice = _confirmed(sight.free, seen.ravel(), owners, len(anchors),
+                                lambda idx: [(path[anchors[owners[idx]]], path[ahead[idx]])])
+            # Consecutive waypoints of a valid path see each other.
+            reach = np.where(choice >= 0, ahead[np.maximum(choice, 0)], anchors + 1)
+        j = int(reach[i - first])
         kept.append(j)
         i = j
     return path[kept]
 
 
-def _first_confirmed(ok: np.ndarray, candidates: np.ndarray, check) -> np.ndarray | None:
-    """The first kernel-approved candidate that the float64 check also accepts."""
-    for k in np.flatnonzero(ok)[:_TRIES]:
-        if check(candidates[k]):
-            return candidates[k]
-    return None
+def _confirmed(free, ok: np.ndarray, owners: np.ndarray, rows: int, segments) -> np.ndarray:
+    """For each of ``rows`` rows, the index of its first kernel-approved candidate (``ok`` (M,), the
+    rows ``owners`` (M,) in order) among the first ``_TRIES`` that the float64 check also accepts, or
+    -1: every row's tries checked in one pass. ``segments(idx)`` gives the segments candidate ``idx``
+    must have free, as (start (len(idx), 2), end) pairs."""
+    tried = np.flatnonzero(ok)
+    group = owners[tried]
+    tried = tried[np.arange(len(tried)) - np.searchsorted(group, group) < _TRIES]
+    passed = np.ones(len(tried), dtype=bool)
+    for a, b in segments(tried):
+        passed &= ~segments_blocked(free, a, b)
+    choice = np.full(rows, -1)
+    first_rows, first = np.unique(owners[tried[passed]], return_index=True)
+    choice[first_rows] = tried[passed][first]
+    return choice
 
 
 def _cut_all(sight: Sight, path: np.ndarray) -> np.ndarray:
@@ -84,12 +93,13 @@ def _cut_all(sight: Sight, path: np.ndarray) -> np.ndarray:
     a, p, b = path[inner - 1], path[inner], path[inner + 1]
     p1 = p[:, None] + depths[None, :, None] * (a - p)[:, None]
     p2 = p[:, None] + depths[None, :, None] * (b - p)[:, None]
-    ok = sight.segments(p1.reshape(-1, 2), p2.reshape(-1, 2)).reshape(len(inner), -1)
+    p1, p2 = p1.reshape(-1, 2), p2.reshape(-1, 2)
+    ok = sight.segments(p1, p2)
+    choice = _confirmed(sight.free, ok, np.repeat(np.arange(len(inner)), len(depths)), len(inner),
+                        lambda idx: [(p1[idx], p2[idx])])
     out = [path[0]]
-    for n in range(len(inner)):
-        pair = np.stack([p1[n], p2[n]], axis=1)  # (steps, 2, 2)
-        cut = _first_confirmed(ok[n], pair, lambda q: _free(sight.free, q[0], q[1]))
-        out.extend([p[n]] if cut is None else cut)
+    for n, m in enumerate(choice.tolist()):
+        out.extend([p[n]] if m < 0 else [p1[m], p2[m]])
     out.append(path[-1])
     return np.asarray(out)
 
@@ -105,12 +115,11 @@ def _slide_all(sight: Sight, path: np.ndarray, inner: np.ndarray) -> None:
     flat = q.reshape(-1, 2)
     ends_a = np.repeat(a, len(steps), axis=0)
     ends_b = np.repeat(b, len(steps), axis=0)
-    ok = (sight.segments(ends_a, flat) & sight.segments(flat, ends_b)).reshape(len(inner), -1)
-    for n, i in enumerate(inner):
-        moved = _first_confirmed(ok[n], q[n],
-                                 lambda c: _free(sight.free, a[n], c) and _free(sight.free, c, b[n]))
-        if moved is not None:
-            path[i] = moved
+    ok = sight.segments(ends_a, flat) & sight.segments(flat, ends_b)
+    choice = _confirmed(sight.free, ok, np.repeat(np.arange(len(inner)), len(steps)), len(inner),
+                        lambda idx: [(ends_a[idx], flat[idx]), (flat[idx], ends_b[idx])])
+    moved = choice >= 0
+    path[inner[moved]] = flat[choice[moved]]
 
 
 def _corner_table(free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -155,13 +164,9 @@ def _snap_all(sight: Sight, path: np.ndarray, inner: np.ndarray, table) -> None:
     q = np.asarray(candidates)
     a, b = path[inner[owners] - 1], path[inner[owners] + 1]
     ok = sight.segments(a, q) & sight.segments(q, b)
-    bounds = np.searchsorted(owners, np.arange(len(inner) + 1))   # owners are in order: n's are [bounds[n], bounds[n + 1])
-    for n, i in enumerate(inner):
-        mine = slice(bounds[n], bounds[n + 1])
-        moved = _first_confirmed(ok[mine], q[mine],
-                                 lambda c: _free(sight.free, path[i - 1], c) and _free(sight.free, c, path[i + 1]))
-        if moved is not None:
-            path[i] = moved
+    choice = _confirmed(sight.free, ok, owners, len(inner), lambda idx: [(a[idx], q[idx]), (q[idx], b[idx])])
+    moved = choice >= 0
+    path[inner[moved]] = q[choice[moved]]
 
 
 def refine(sight: Sight, path: np.ndarray, rounds: int = _ROUNDS, accept=None) -> np.ndarray:

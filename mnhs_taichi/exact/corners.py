@@ -22,9 +22,9 @@ obstacle cell; that path then passes the strict float64 rule (touching blocked) 
 and is at most ``2 CORNER_OFFSET`` px per corner longer than the optimum.
 """
 
+import functools
 import hashlib
 import heapq
-import itertools
 import math
 
 import numpy as np
@@ -50,10 +50,11 @@ class CornerGraph:
     ``corners`` (N, 2) int64;
     ``quadrant`` (N, 2) int64: the direction (sx, sy) = (+-1, +-1) from each corner to its obstacle
     cell; ``lookup`` (H + 3, W + 3, 2): the same for every lattice point, (0, 0) where it is no
-    convex corner.
+    convex corner; ``visibility``: the map's prepared ``visibility.VisibilityGraph``, or None.
     """
 
     def __init__(self, free: np.ndarray):
+        self.visibility = None
         blocked = np.pad(~np.asarray(free, dtype=bool), 1, constant_values=True)
         self.grid = np.ascontiguousarray(~blocked, dtype=np.uint8)
         self.clearance = np.pad(clearance(free), 1)   # the padding is obstacle: 0
@@ -78,16 +79,21 @@ class CornerGraph:
     def to_px(points: np.ndarray) -> np.ndarray:
         return np.asarray(points, dtype=np.float64) / 2.0 - 1.0
 
-    def touched(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """The convex corners strictly inside segment a-b (doubled), in order from a."""
+    def touched(self, vertices: np.ndarray) -> np.ndarray:
+        """The polyline through doubled ``vertices`` (K, 2) with every convex corner strictly inside a
+        segment put in, in order: the lattice points of a segment are its ends' gcd steps apart."""
+        a, b = vertices[:-1], vertices[1:]
         d = b - a
-        n = math.gcd(int(abs(d[0])), int(abs(d[1])))
-        if n < 2:
-            return np.zeros((0, 2), dtype=np.int64)
-        points = a + np.arange(1, n)[:, None] * (d // n)
-        points = points[(points % 2 == 0).all(axis=1)]
-        quad = self.lookup[points[:, 1] // 2, points[:, 0] // 2]
-        return points[(quad != 0).any(axis=1)]
+        n = np.maximum(np.gcd(np.abs(d[:, 0]), np.abs(d[:, 1])), 1)
+        seg = np.repeat(np.arange(len(a)), n)   # each segment's start, then its inner points
+        k = np.arange(len(seg)) - np.repeat(np.cumsum(n) - n, n)
+        points = a[seg] + k[:, None] * (d[seg] // n[seg, None])
+        inner = k > 0
+        lattice = (points % 2 == 0).all(axis=1)
+        quad = np.zeros_like(points)
+        quad[lattice] = self.lookup[points[lattice, 1] // 2, points[lattice, 0] // 2]
+        keep = ~inner | (quad != 0).any(axis=1)
+        return np.concatenate([points[keep], vertices[-1:]])
 
 
 _GRAPHS: dict = {}   # the corner graphs of the last two grids, by their bytes
@@ -97,7 +103,7 @@ def corner_graph(free: np.ndarray) -> CornerGraph:
     """The :class:`CornerGraph` of ``free``, kept for the next search on the same grid (a study's or a
     benchmark's queries on one map), as a navigation mesh is built once per map."""
     free = np.ascontiguousarray(free, dtype=bool)
-    key = (free.shape, hashlib.blake2b(free.tobytes(), digest_size=16).digest())
+    key = (free.shape, hashlib.blake2b(np.packbits(free).tobytes(), digest_size=16).digest())
     graph = _GRAPHS.pop(key, None) or CornerGraph(free)
     _GRAPHS[key] = graph
     while len(_GRAPHS) > 2:
@@ -110,11 +116,12 @@ class CornerSearch:
 
     def __init__(self, graph: CornerGraph, source, target, should_stop=None, batch: int = BATCH):
         from kernels import corners as kernel
+        from kernels.tiles import tiles
 
         self.kernel, self.graph, self.should_stop, self.batch = kernel, graph, should_stop, batch
         points = np.concatenate([graph.corners, graph.doubled([source, target])])
         quadrant = np.concatenate([graph.quadrant, np.zeros((2, 2), dtype=np.int64)])
-        order, self.tiles = kernel.tiles(points, quadrant)
+        order, self.tiles = tiles(points, quadrant)
         self.points = points[order]
         self.nodes = np.ascontiguousarray(np.concatenate([self.points, quadrant[order]], axis=1))
         where = np.argsort(order)
@@ -207,6 +214,8 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
     if np.array_equal(graph.doubled(source), graph.doubled(target)):
         return graph.doubled([source]), 0.0, 0   # already there
     ensure_started()
+    if graph.visibility is not None and under is None:   # the map was prepared (``visibility.prepare``)
+        return graph.visibility.shortest_path(source, target)
     search = CornerSearch(graph, source, target, should_stop)
     if under is not None:
         path, cost = search.run(bound=under)
@@ -229,11 +238,7 @@ def clear_of_corners(graph: CornerGraph, vertices: np.ndarray, offset: float = C
     ``offset`` px diagonally away from that corner's obstacle cell."""
     if len(vertices) == 0:
         return np.zeros((0, 2))
-    points = [vertices[0]]
-    for a, b in itertools.pairwise(vertices):
-        points.extend(graph.touched(a, b))
-        points.append(b)
-    points = np.asarray(points, dtype=np.int64)
+    points = graph.touched(np.asarray(vertices, dtype=np.int64))
     inside = (points % 2 == 0).all(axis=1)
     away = np.zeros((len(points), 2))
     away[inside] = graph.lookup[points[inside, 1] // 2, points[inside, 0] // 2]
@@ -246,13 +251,21 @@ class ExactPlanner(SearchPlanner):
 
     STAGE = "search"
 
+    @functools.cached_property
+    def graph(self) -> CornerGraph:
+        return corner_graph(self.free)
+
+    @property
+    def reachable(self) -> bool:
+        prepared = self.graph.visibility   # a prepared map knows its regions already
+        return self.problem.reachable if prepared is None else prepared.connected(self.start, self.goal)
+
     def _search(self, should_stop):
         from mnhs_taichi.runtime import BackendError, supports_int64
 
         if not supports_int64():   # said before anything runs, instead of a crash inside Taichi
             raise BackendError(f"the exact planner's kernels need 64-bit integers, which {ensure_started()} lacks "
                                "(shaderInt64): run it with --arch cpu")
-        graph = corner_graph(self.free)
         vertices, _, expanded = shortest_path(self.free, cell_centre(self.start), cell_centre(self.goal),
-                                              should_stop, graph)
-        return clear_of_corners(graph, vertices), expanded, None
+                                              should_stop, self.graph)
+        return clear_of_corners(self.graph, vertices), expanded, None

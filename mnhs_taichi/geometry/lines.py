@@ -55,10 +55,46 @@ def segment_blocked(free: np.ndarray, a, b) -> bool:
 
 
 def segments_blocked(free: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """:func:`segment_blocked` for each row of a, b (S, 2) -> (S,) bool."""
+    """:func:`segment_blocked` for each row of a, b (S, 2) -> (S,) bool: the same walk, every strip of
+    every segment in one pass of array arithmetic (the same float64 operations in the same order, so
+    the same answers)."""
     a = np.asarray(a, dtype=np.float64).reshape(-1, 2)
     b = np.asarray(b, dtype=np.float64).reshape(-1, 2)
-    return np.array([segment_blocked(free, p, q) for p, q in zip(a, b)], dtype=bool)
+    blocked = ~(np.isfinite(a).all(axis=1) & np.isfinite(b).all(axis=1))
+    live = np.flatnonzero(~blocked)
+    if len(live) == 0:
+        return blocked
+    a, b = a[live], b[live]
+    x_major = np.abs(b[:, 0] - a[:, 0]) >= np.abs(b[:, 1] - a[:, 1])
+    major, minor = np.where(x_major, 0, 1), np.where(x_major, 1, 0)
+    rows = np.arange(len(a))
+    ua, va, ub, vb = a[rows, major], a[rows, minor], b[rows, major], b[rows, minor]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = np.where(ub != ua, (vb - va) / np.where(ub != ua, ub - ua, 1.0), 0.0)
+    u_lo, u_hi = np.minimum(ua, ub), np.maximum(ua, ub)
+    first_strip = np.ceil(u_lo) - 1
+    counts = (np.floor(u_hi) + 1 - first_strip).astype(np.int64)
+    seg = np.repeat(rows, counts)
+    strips = first_strip[seg] + (np.arange(len(seg)) - np.repeat(np.cumsum(counts) - counts, counts))
+    u0 = np.maximum(strips, u_lo[seg])
+    u1 = np.minimum(strips + 1, u_hi[seg])
+    v0 = va[seg] + (u0 - ua[seg]) * slope[seg]
+    v1 = va[seg] + (u1 - ua[seg]) * slope[seg]
+    first = np.ceil(np.minimum(v0, v1)) - 1
+    last = np.floor(np.maximum(v0, v1))
+    cells_minor = first[:, None] + np.arange(3)[None, :]
+    keep = cells_minor <= last[:, None]
+    owner = np.broadcast_to(seg[:, None], keep.shape)[keep]
+    cells_major = np.broadcast_to(strips[:, None], keep.shape)[keep].astype(np.int64)
+    cells_minor = cells_minor[keep].astype(np.int64)
+    along_x = x_major[owner]
+    r, c = np.where(along_x, cells_minor, cells_major), np.where(along_x, cells_major, cells_minor)
+    height, width = free.shape
+    inside = (r >= 0) & (r < height) & (c >= 0) & (c < width)
+    bad = ~inside
+    bad[inside] = ~free[r[inside], c[inside]]
+    blocked[live] = np.bincount(owner[bad], minlength=len(live)) > 0
+    return blocked
 
 
 def path_length(path: np.ndarray) -> float:
