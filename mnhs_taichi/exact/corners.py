@@ -245,6 +245,16 @@ def clear_of_corners(graph: CornerGraph, vertices: np.ndarray, offset: float = C
     return graph.to_px(points) - offset * away
 
 
+def require_int64() -> None:
+    """Raise ``BackendError`` before anything runs (instead of a crash inside Taichi) where the
+    backend lacks the 64-bit integers the exact planner's kernels need."""
+    from mnhs_taichi.runtime import BackendError, supports_int64
+
+    if not supports_int64():
+        raise BackendError(f"the exact planner's kernels need 64-bit integers, which {ensure_started()} lacks "
+                           "(shaderInt64): run it with --arch cpu")
+
+
 class ExactPlanner(SearchPlanner):
     """The exact any-angle optimum from cell ``start`` to ``goal`` on ``m`` (obstacles grown by
     ``config.radius``); ``run`` searches once. Construction checks the problem."""
@@ -261,11 +271,7 @@ class ExactPlanner(SearchPlanner):
         return self.problem.reachable if prepared is None else prepared.connected(self.start, self.goal)
 
     def _search(self, should_stop):
-        from mnhs_taichi.runtime import BackendError, supports_int64
-
-        if not supports_int64():   # said before anything runs, instead of a crash inside Taichi
-            raise BackendError(f"the exact planner's kernels need 64-bit integers, which {ensure_started()} lacks "
-                               "(shaderInt64): run it with --arch cpu")
+        require_int64()
         vertices, _, expanded = shortest_path(self.free, cell_centre(self.start), cell_centre(self.goal),
                                               should_stop, self.graph)
         return clear_of_corners(self.graph, vertices), expanded, None

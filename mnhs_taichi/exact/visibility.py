@@ -19,7 +19,6 @@ import time
 import numpy as np
 
 from mnhs_taichi.maps.grid import inflate
-from mnhs_taichi.runtime import ensure_started
 
 
 class VisibilityGraph:
@@ -98,11 +97,11 @@ def prepare(m, radius: float = 0.0, progress=None, should_stop=None) -> Visibili
     with robot ``radius`` px: its sparse visibility graph is built (or found, when it was already)
     and kept, and ``planner="exact"`` on that map and radius then searches it instead of expanding
     corners lazily. Worth it for many queries on one map (a benchmark, a study, a fleet)."""
-    from mnhs_taichi.exact.corners import corner_graph
+    from mnhs_taichi.exact.corners import corner_graph, require_int64
 
     free = np.asarray(getattr(m, "free", m), dtype=bool)
     graph = corner_graph(inflate(free, radius) if radius > 0 else free)
     if graph.visibility is None:
-        ensure_started()
+        require_int64()
         graph.visibility = VisibilityGraph(graph, progress, should_stop)
     return graph.visibility
