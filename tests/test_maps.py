@@ -149,3 +149,21 @@ def test_grid_map_is_read_only():
     m = GridMap(free=np.ones((2, 2), bool))
     with pytest.raises(ValueError):
         m.free[0, 0] = False
+
+
+def test_convex_corners_by_their_four_cells():
+    from mnhs_taichi.maps.grid import convex_corners
+
+    rng = np.random.default_rng(6)
+    for _ in range(20):
+        free = rng.random((rng.integers(1, 9), rng.integers(1, 9))) > 0.35
+        height, width = free.shape
+        got = convex_corners(free)
+        assert got.shape == (height + 1, width + 1, 2)
+        for y in range(height + 1):
+            for x in range(width + 1):
+                around = [(dx, dy) for dx in (-1, 1) for dy in (-1, 1)
+                          if not (0 <= y + (dy - 1) // 2 < height and 0 <= x + (dx - 1) // 2 < width
+                                  and free[y + (dy - 1) // 2, x + (dx - 1) // 2])]
+                expected = around[0] if len(around) == 1 else (0, 0)   # the one blocked cell's direction
+                assert tuple(got[y, x]) == expected, (free.astype(int), x, y)

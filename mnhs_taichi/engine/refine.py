@@ -20,6 +20,7 @@ float64 reference, so the result is a valid path and never longer than the input
 import numpy as np
 
 from mnhs_taichi.geometry import path_length, segments_blocked
+from mnhs_taichi.maps.grid import convex_corners
 from mnhs_taichi.sight import Sight
 
 # px off the corner. Small, since a maze path bends at a thousand corners and each costs up to
@@ -124,12 +125,11 @@ def _slide_all(sight: Sight, path: np.ndarray, inner: np.ndarray) -> None:
 
 def _corner_table(free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """For every inner lattice point (x, y), 1 <= x < W, 1 <= y < H, at [y - 1, x - 1]: whether it
-    is a convex obstacle corner (one blocked cell of its four) and the offset direction away from
-    that cell."""
-    quad = np.stack([free[:-1, :-1], free[:-1, 1:], free[1:, :-1], free[1:, 1:]], axis=-1)   # up-left .. down-right
-    convex = (~quad).sum(axis=-1) == 1
-    away = np.array([[1, 1], [-1, 1], [1, -1], [-1, -1]], dtype=np.float64)[np.argmax(~quad, axis=-1)]
-    return convex, away
+    is a convex obstacle corner (``grid.convex_corners``) and the offset direction away from its
+    blocked cell."""
+    height, width = free.shape
+    toward = convex_corners(free)[1:height, 1:width]
+    return (toward != 0).any(axis=-1), -toward.astype(np.float64)
 
 
 def _corners_near(table, shape, p: np.ndarray) -> np.ndarray:

@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from mnhs_taichi.maps.grid import cell_centre, clearance
+from mnhs_taichi.maps.grid import cell_centre, clearance, convex_corners
 from mnhs_taichi.engine.oneshot import SearchPlanner
 from mnhs_taichi.search.core import SearchInterrupted
 from mnhs_taichi.runtime import ensure_started
@@ -55,18 +55,12 @@ class CornerGraph:
 
     def __init__(self, free: np.ndarray):
         self.visibility = None
-        blocked = np.pad(~np.asarray(free, dtype=bool), 1, constant_values=True)
-        self.grid = np.ascontiguousarray(~blocked, dtype=np.uint8)
+        padded = np.pad(np.asarray(free, dtype=bool), 1, constant_values=False)
+        self.grid = np.ascontiguousarray(padded, dtype=np.uint8)
         self.clearance = np.pad(clearance(free), 1)   # the padding is obstacle: 0
         # Lattice point (i, j) of the padded grid has cells (j-1, i-1), (j-1, i), (j, i-1), (j, i).
-        around = np.pad(blocked, 1, constant_values=True).astype(np.int64)
-        up_left, up_right = around[:-1, :-1], around[:-1, 1:]
-        down_left, down_right = around[1:, :-1], around[1:, 1:]
-        convex = up_left + up_right + down_left + down_right == 1
-        sx = np.where(convex, down_right + up_right - up_left - down_left, 0)
-        sy = np.where(convex, down_left + down_right - up_left - up_right, 0)
-        self.lookup = np.stack([sx, sy], axis=-1)
-        j, i = np.nonzero(convex)
+        self.lookup = convex_corners(padded)
+        j, i = np.nonzero((self.lookup != 0).any(axis=-1))
         self.corners = np.stack([2 * i, 2 * j], axis=1).astype(np.int64)
         self.quadrant = self.lookup[j, i].astype(np.int64)
 

@@ -141,6 +141,20 @@ def clearance(free: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(distance[1:-1, 1:-1], dtype=np.float32)
 
 
+def convex_corners(free: np.ndarray) -> np.ndarray:
+    """(H + 1, W + 1, 2) int64: at [y, x], for the lattice point (x, y) of ``free`` (H, W), the
+    direction (sx, sy) = (+-1, +-1) from it to its one blocked cell where it is a convex obstacle
+    corner (exactly one of its four cells blocked, the outside of the map counted blocked), else
+    (0, 0). The corners a shortest path bends at (SPEC, "Engine")."""
+    blocked = np.pad(~np.asarray(free, dtype=bool), 1, constant_values=True).astype(np.int64)
+    up_left, up_right = blocked[:-1, :-1], blocked[:-1, 1:]
+    down_left, down_right = blocked[1:, :-1], blocked[1:, 1:]
+    convex = up_left + up_right + down_left + down_right == 1
+    sx = np.where(convex, down_right + up_right - up_left - down_left, 0)
+    sy = np.where(convex, down_left + down_right - up_left - up_right, 0)
+    return np.stack([sx, sy], axis=-1)
+
+
 def as_grid_map(m) -> GridMap:
     """A :class:`GridMap`, or a 2-D bool array as one (named "array")."""
     if isinstance(m, GridMap):
