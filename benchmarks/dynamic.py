@@ -183,7 +183,8 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "dynamic.md").write_text(
         f"`python benchmarks/dynamic.py --seeds {args.seeds} --baseline-seeds {args.baseline_seeds} "
-        f"--replanners {' '.join(args.replanners)} --jobs {args.jobs} --shadow-every {args.shadow_every}`, "
+        f"--replanners {' '.join(args.replanners)} --jobs {args.jobs} --shadow-every {args.shadow_every} "
+        f"--scenarios {' '.join(args.scenarios)}`, "
         f"{time.perf_counter() - t0:.0f} s\n\n{text}\n")
     figure(runs, args.scenarios, args.out / "dynamic.png")
     for run in runs:   # the figure's trajectories are kept; the rest would make the file large

@@ -153,6 +153,17 @@ def test_prepare_keeps_the_graph_for_the_map_and_radius(taichi_cpu):
     assert result.length == pytest.approx(lazy.length, rel=1e-12)
 
 
+def test_a_prepared_map_knows_what_is_not_connected(taichi_cpu):
+    free = np.ones((30, 30), dtype=bool)
+    free[:, 14:16] = False   # two halves
+    free[5:8, 3:6] = False
+    prepare(free)
+    apart = plan(free, (0, 0), (29, 29), EXACT)
+    assert apart.status is PlanStatus.NO_PATH and "not connected" in apart.notes[0]
+    same_side = plan(free, (0, 0), (10, 29), EXACT)
+    assert same_side.feasible and validate_path(free, same_side.path)
+
+
 def test_prepare_can_be_stopped(taichi_cpu, monkeypatch):
     from kernels import visibility as kernel
 
