@@ -4,7 +4,8 @@ launch (``mnhs_taichi/exact/visibility.py``).
 The graph joins two convex corners when they see each other by the exact rule of ``corners.py``
 and the line between them is tangent at both (Oh and Leong's sparse visibility graph): an optimal
 path bends only at corners it is tangent to, so no other edge is on one. The start and the goal are
-joined to the corners they see, tangent at the corner, per query (:func:`point_neighbours`).
+joined to the corners they see, tangent at the corner, per query (:func:`pairs` with the point as
+its source).
 
 Coordinates, the tiles and the corner kinds are those of ``corners.py``; 64-bit integers, as there.
 This module never starts Taichi.
