@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mnhs_taichi.output.files import write_atomic
 from mnhs_taichi.sim.config import REPLANNERS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -181,16 +182,16 @@ def main(argv=None) -> int:
     text = table(runs, args.scenarios)
     print(text)
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "dynamic.md").write_text(
-        f"`python benchmarks/dynamic.py --seeds {args.seeds} --baseline-seeds {args.baseline_seeds} "
-        f"--replanners {' '.join(args.replanners)} --jobs {args.jobs} --shadow-every {args.shadow_every} "
-        f"--scenarios {' '.join(args.scenarios)}`, "
-        f"{time.perf_counter() - t0:.0f} s\n\n{text}\n")
+    write_atomic(args.out / "dynamic.md",
+                 f"`python benchmarks/dynamic.py --seeds {args.seeds} --baseline-seeds {args.baseline_seeds} "
+                 f"--replanners {' '.join(args.replanners)} --jobs {args.jobs} --shadow-every {args.shadow_every} "
+                 f"--scenarios {' '.join(args.scenarios)}`, "
+                 f"{time.perf_counter() - t0:.0f} s\n\n{text}\n")
     figure(runs, args.scenarios, args.out / "dynamic.png")
     for run in runs:   # the figure's trajectories are kept; the rest would make the file large
         if run["seed"] != 0:
             run.pop("trajectory")
-    (args.out / "dynamic.json").write_text(json.dumps(runs))
+    write_atomic(args.out / "dynamic.json", json.dumps(runs))
     return 0 if all(r["collisions"] == 0 for r in runs) else 1   # a collision anywhere fails the benchmark
 
 

@@ -167,3 +167,27 @@ def test_convex_corners_by_their_four_cells():
                                   and free[y + (dy - 1) // 2, x + (dx - 1) // 2])]
                 expected = around[0] if len(around) == 1 else (0, 0)   # the one blocked cell's direction
                 assert tuple(got[y, x]) == expected, (free.astype(int), x, y)
+
+
+def test_per_grid_answers_again_only_for_the_same_grid():
+    from mnhs_taichi.maps import memo
+
+    memo.forget()
+    made = []
+
+    def make(free):
+        made.append(free.copy())
+        return object()
+
+    grids = [np.random.default_rng(k).random((9, 7)) < 0.5 for k in range(memo.KEEP + 1)]
+    first = memo.per_grid("test", grids[0], make)
+    assert memo.per_grid("test", grids[0].copy(), make) is first and len(made) == 1   # equal bytes: kept
+    changed = grids[0].copy()
+    changed[4, 3] = ~changed[4, 3]
+    assert memo.per_grid("test", changed, make) is not first and len(made) == 2    # one cell changed
+    assert memo.per_grid("other", grids[0], make) is not first                      # another kind
+    assert memo.per_grid("test", grids[0].T, make) is not first                     # same bytes, another shape
+    for grid in grids[1:]:   # the oldest grids of a kind go
+        memo.per_grid("test", grid, make)
+    assert memo.per_grid("test", grids[0], make) is not first
+    memo.forget()

@@ -28,8 +28,8 @@ def test_the_python_section_runs(monkeypatch):
     assert optimum == pytest.approx(149.0, rel=1e-12)   # the exact planner's, cell centre to cell centre
     assert validate_path(free, namespace["slow_but_exact"].path)
     # The prepared map's answers are the lazy search's (the kept graphs dropped first).
-    from mnhs_taichi.exact.corners import _GRAPHS
+    from mnhs_taichi.maps import memo
 
-    _GRAPHS.clear()
+    memo.forget()
     lazy = [plan(free, s, g, PlannerConfig(planner="exact")).length for s, g in namespace["ends"]]
     assert namespace["optima"] == pytest.approx(lazy, rel=1e-12)

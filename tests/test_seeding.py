@@ -35,6 +35,14 @@ def test_the_seed_path_through_the_maze_is_free_and_no_shorter_than_the_optimum(
     optimum = plan(free, (20, 20), (979, 979), PlannerConfig(planner="exact")).length
     assert optimum <= path_length(seeded.points) <= 1.1 * optimum
     assert len(seeded.waypoints) >= 20   # a maze route turns at every corridor
+    # The grid route it was pulled from: free coarse cells, each a 16-connected move from the last,
+    # from a coarse cell whose centre the start sees to one the goal sees.
+    coarse, cells, k = coarse_grid(free, seeded.factor), seeded.cells, seeded.factor
+    assert coarse[cells[:, 1], cells[:, 0]].all()
+    assert validate_path(free, np.array([start, (cells[0] + 0.5) * k]))
+    assert validate_path(free, np.array([(cells[-1] + 0.5) * k, goal]))
+    steps = {tuple(sorted(np.abs(d))) for d in np.diff(cells, axis=0)}
+    assert steps <= {(0, 1), (1, 1), (1, 2)}
 
 
 @pytest.mark.parametrize("turns, legs, expected", [(3, True, (5, False)), (5, True, (5, False)), (29, True, (37, True)),

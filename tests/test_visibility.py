@@ -71,7 +71,7 @@ def test_a_launch_with_more_pairs_than_room_is_run_again(taichi_cpu, monkeypatch
 
 @pytest.mark.parametrize("density", [0.1, 0.25, 0.35])
 def test_prepared_queries_equal_the_lazy_planner(taichi_cpu, density):
-    from mnhs_taichi.exact.corners import _GRAPHS
+    from mnhs_taichi.maps import memo
 
     rng = np.random.default_rng(int(density * 100))
     compared = 0
@@ -88,7 +88,7 @@ def test_prepared_queries_equal_the_lazy_planner(taichi_cpu, density):
                 assert got.length == pytest.approx(expected.length, rel=1e-12)
                 assert validate_path(free, got.path)
                 compared += 1
-        _GRAPHS.clear()
+        memo.forget()
     assert compared > 12   # most pairs joined (the rest: both answers no path)
 
 

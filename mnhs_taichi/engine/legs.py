@@ -36,6 +36,7 @@ import numpy as np
 
 from mnhs_taichi.engine import ea
 from mnhs_taichi.geometry.polyline import arc_lengths, points_at
+from mnhs_taichi.maps.memo import per_grid
 from mnhs_taichi.engine.fitness import edge_weights
 from mnhs_taichi.search.batch import gaps as search_gaps
 from mnhs_taichi.search.batch import mnhs_batch
@@ -128,7 +129,7 @@ class Legs:
                  generations: int):
         route = np.asarray(route, dtype=np.float64)
         map_size = (free.shape[1], free.shape[0])
-        self.corners = Corners(free)
+        self.corners = per_grid("snap corners", free, Corners)
         self.source, self.target = route[0].copy(), route[-1].copy()
         self.config, self.rng, self.generations = config, rng, generations
         self.frame = ea.Frame.between(self.source, self.target, map_size)   # only for clamping onto the map

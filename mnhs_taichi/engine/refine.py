@@ -21,6 +21,7 @@ import numpy as np
 
 from mnhs_taichi.geometry import path_length, segments_blocked
 from mnhs_taichi.maps.grid import convex_corners
+from mnhs_taichi.maps.memo import per_grid
 from mnhs_taichi.sight import Sight
 
 # px off the corner. Small, since a maze path bends at a thousand corners and each costs up to
@@ -181,7 +182,7 @@ def refine(sight: Sight, path: np.ndarray, rounds: int = _ROUNDS, accept=None) -
     if len(path) <= 2:
         return path
     rounds_done = [path]
-    table = _corner_table(sight.free)
+    table = per_grid("corner table", sight.free, _corner_table)
     path = shortcut(sight, path)
     for _ in range(rounds):
         before = path_length(path)

@@ -37,9 +37,13 @@ _JITTER = 2.0
 
 @dataclass(frozen=True)
 class SeedPath:
-    """A free polyline from start to goal (``points`` (K, 2) px) and its interior ``waypoints``."""
+    """A free polyline from start to goal (``points`` (K, 2) px) and its interior ``waypoints``;
+    ``cells`` (N, 2): the coarse cells (x, y) of the grid route it was pulled from, ``factor`` px a
+    coarse cell."""
 
     points: np.ndarray
+    cells: np.ndarray | None = None
+    factor: int = 1
 
     @property
     def waypoints(self) -> np.ndarray:
@@ -55,7 +59,7 @@ def coarse_grid(free: np.ndarray, factor: int) -> np.ndarray:
     return padded.reshape(rows, factor, cols, factor).all(axis=(1, 3))
 
 
-def _attach(sight: Sight, coarse: np.ndarray, factor: int, point: np.ndarray) -> tuple[int, int] | None:
+def attach(sight: Sight, coarse: np.ndarray, factor: int, point: np.ndarray) -> tuple[int, int] | None:
     """The coarse cell (x, y) for ``point``: its own when free, else the nearest visible free one."""
     x, y = int(point[0] // factor), int(point[1] // factor)
     if coarse[y, x]:
@@ -79,16 +83,24 @@ def seed_path(sight: Sight, start: np.ndarray, goal: np.ndarray,
     factor = max(1, int(np.ceil(max(free.shape) / COARSE_CELLS)))
     while True:
         coarse = coarse_grid(free, factor)
-        ends = [_attach(sight, coarse, factor, p) for p in (start, goal)]
-        if None not in ends:
-            found = mnhs_grid(coarse, ends[0], ends[1], alpha=1, connectivity=16, interrupt=interrupt)
-            if found.found:
-                centres = (found.path.astype(np.float64) + 0.5) * factor
-                polyline = np.concatenate([start[None], centres, goal[None]])
-                return SeedPath(shortcut(sight, polyline, lookahead=_PULL_WINDOW))
+        ends = [attach(sight, coarse, factor, p) for p in (start, goal)]
+        found = None if None in ends else coarse_route(sight, coarse, factor, start, goal, ends, interrupt)
+        if found is not None:
+            return found
         if factor == 1:
             return None
         factor //= 2
+
+
+def coarse_route(sight: Sight, coarse: np.ndarray, factor: int, start, goal, ends,
+                  interrupt=None) -> SeedPath | None:
+    """The 16-connected route between the coarse cells ``ends`` on ``coarse``, string-pulled."""
+    found = mnhs_grid(coarse, ends[0], ends[1], alpha=1, connectivity=16, interrupt=interrupt)
+    if not found.found:
+        return None
+    centres = (found.path.astype(np.float64) + 0.5) * factor
+    polyline = np.concatenate([start[None], centres, goal[None]])
+    return SeedPath(shortcut(sight, polyline, lookahead=_PULL_WINDOW), found.path, factor)
 
 
 def waypoints(config, turns: int) -> tuple[int, bool, str | None]:

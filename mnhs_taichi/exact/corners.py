@@ -23,13 +23,13 @@ and is at most ``2 CORNER_OFFSET`` px per corner longer than the optimum.
 """
 
 import functools
-import hashlib
 import heapq
 import math
 
 import numpy as np
 
 from mnhs_taichi.maps.grid import cell_centre, clearance, convex_corners
+from mnhs_taichi.maps.memo import per_grid
 from mnhs_taichi.engine.oneshot import SearchPlanner
 from mnhs_taichi.search.core import SearchInterrupted
 from mnhs_taichi.runtime import ensure_started
@@ -90,19 +90,9 @@ class CornerGraph:
         return np.concatenate([points[keep], vertices[-1:]])
 
 
-_GRAPHS: dict = {}   # the corner graphs of the last two grids, by their bytes
-
-
 def corner_graph(free: np.ndarray) -> CornerGraph:
-    """The :class:`CornerGraph` of ``free``, kept for the next search on the same grid (a study's or a
-    benchmark's queries on one map), as a navigation mesh is built once per map."""
-    free = np.ascontiguousarray(free, dtype=bool)
-    key = (free.shape, hashlib.blake2b(np.packbits(free).tobytes(), digest_size=16).digest())
-    graph = _GRAPHS.pop(key, None) or CornerGraph(free)
-    _GRAPHS[key] = graph
-    while len(_GRAPHS) > 2:
-        del _GRAPHS[next(iter(_GRAPHS))]
-    return graph
+    """The :class:`CornerGraph` of ``free``, kept for the next search on the same grid (``maps.memo``)."""
+    return per_grid("corner graph", free, CornerGraph)
 
 
 class CornerSearch:
