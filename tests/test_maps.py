@@ -186,7 +186,7 @@ def test_per_grid_answers_again_only_for_the_same_grid():
     changed[4, 3] = ~changed[4, 3]
     assert memo.per_grid("test", changed, make) is not first and len(made) == 2    # one cell changed
     assert memo.per_grid("other", grids[0], make) is not first                      # another kind
-    assert memo.per_grid("test", grids[0].T, make) is not first                     # same bytes, another shape
+    assert memo.per_grid("test", grids[0].reshape(7, 9), make) is not first          # same bytes, another shape
     for grid in grids[1:]:   # the oldest grids of a kind go
         memo.per_grid("test", grid, make)
     assert memo.per_grid("test", grids[0], make) is not first

@@ -93,7 +93,7 @@ def seed_path(sight: Sight, start: np.ndarray, goal: np.ndarray,
 
 
 def coarse_route(sight: Sight, coarse: np.ndarray, factor: int, start, goal, ends,
-                  interrupt=None) -> SeedPath | None:
+                 interrupt=None) -> SeedPath | None:
     """The 16-connected route between the coarse cells ``ends`` on ``coarse``, string-pulled."""
     found = mnhs_grid(coarse, ends[0], ends[1], alpha=1, connectivity=16, interrupt=interrupt)
     if not found.found:
