@@ -43,6 +43,42 @@ def test_a_plan_through_a_closed_gap_is_mended_through_the_other():
     assert mended[:, 1].min() < 14   # through the upper gap
 
 
+def test_the_coarse_search_comes_first_and_the_fine_one_finds_a_narrower_gap(monkeypatch):
+    import mnhs_taichi.sim.repair as repair_module
+
+    shapes = []
+    search = repair_module.mnhs_grid
+
+    def spy(cells, *args, **kwargs):
+        shapes.append(cells.shape)
+        return search(cells, *args, **kwargs)
+
+    monkeypatch.setattr(repair_module, "mnhs_grid", spy)
+    free = wall_with_two_gaps()
+    # The robot against the wall (its 4 x 4 coarse cell is not free), the straight way closed.
+    problem = Problem.build(free, 0.0, (57, 25), (110, 40))
+    closed = free.copy()
+    closed[36:44, 58:62] = False
+    mended = repair(problem.regridded(closed), np.vstack([problem.source, problem.target]))
+    assert mended is not None and problem.regridded(closed).accepts(mended)
+    assert np.array_equal(mended[0], problem.source) and np.array_equal(mended[-1], problem.target)
+    optimum = any_angle_optimum(closed, problem.source, problem.target)
+    # A coarse route keeps its waypoints at cell centres, up to 2 px off the walls it turns round:
+    # on this 71 px way that costs some 10 % over the optimum, on a 1000 px map far less.
+    assert optimum - 1e-9 <= path_length(mended) <= 1.15 * optimum
+    assert len(shapes) == 1 and shapes[0][0] < free.shape[0] // 2   # one search, on the coarse grid
+    # A gap 2 px wide, across two coarse cells: no coarse way, the fine search finds it.
+    narrow = np.ones((80, 120), dtype=bool)
+    narrow[:, 58:62] = False
+    narrow[41:43, 58:62] = True
+    problem = Problem.build(narrow, 0.0, (10, 40), (110, 40))
+    shapes.clear()
+    mended = repair(problem, np.vstack([problem.source, problem.target]))
+    assert mended is not None and problem.accepts(mended)
+    assert path_length(mended) <= OCTILE_OVER_EUCLID * any_angle_optimum(narrow, problem.source, problem.target)
+    assert any(shape == (80, 120) or shape[0] > 40 for shape in shapes)   # a fine search ran
+
+
 def test_a_free_plan_is_kept_and_no_way_left_is_none():
     free = wall_with_two_gaps()
     problem = Problem.build(free, 0.0, (10, 40), (110, 40))

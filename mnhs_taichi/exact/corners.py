@@ -217,16 +217,18 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
     return search.points[path], cost, search.expanded
 
 
-def clear_of_corners(graph: CornerGraph, vertices: np.ndarray, offset: float = CORNER_OFFSET) -> np.ndarray:
+def clear_of_corners(graph: CornerGraph, vertices: np.ndarray, offset: float = CORNER_OFFSET,
+                     shift=(0, 0)) -> np.ndarray:
     """The path through doubled ``vertices`` in px, every corner it touches (bends included) moved
-    ``offset`` px diagonally away from that corner's obstacle cell."""
+    ``offset`` px diagonally away from that corner's obstacle cell; ``shift`` (x, y) whole cells added
+    first (a graph of a window of the map: the same floats as the whole map's)."""
     if len(vertices) == 0:
         return np.zeros((0, 2))
     points = graph.touched(np.asarray(vertices, dtype=np.int64))
     inside = (points % 2 == 0).all(axis=1)
     away = np.zeros((len(points), 2))
     away[inside] = graph.lookup[points[inside, 1] // 2, points[inside, 0] // 2]
-    return graph.to_px(points) - offset * away
+    return graph.to_px(points + 2 * np.asarray(shift, dtype=np.int64)) - offset * away
 
 
 def require_int64() -> None:

@@ -30,16 +30,24 @@ def band_polish(problem, path: np.ndarray, accept, width: float, should_stop=Non
     ends = path[[0, -1]] * 2.0
     if len(path) < 3 or width <= 0 or not np.array_equal(ends, np.round(ends)) or not supports_int64():
         return path
-    band = np.zeros(problem.grown.shape, dtype=np.uint8)
-    centre = np.round(path * (1 << _SUBPIXEL) - 0.5 * (1 << _SUBPIXEL)).astype(np.int32)   # cell (x, y)'s centre is (x, y) to OpenCV
+    # The band's box on the map (outside it everything is blocked): the search runs on that window,
+    # shifted by whole cells, so its lengths and ties are those of the whole grid.
+    reach = int(np.ceil(width)) + 2
+    height, width_px = problem.grown.shape
+    low = np.maximum(np.floor(path.min(axis=0)).astype(int) - reach, 0)
+    high = np.minimum(np.floor(path.max(axis=0)).astype(int) + reach + 1, [width_px, height])
+    shift = low.astype(np.float64)
+    local = path - shift
+    band = np.zeros((high[1] - low[1], high[0] - low[0]), dtype=np.uint8)
+    centre = np.round(local * (1 << _SUBPIXEL) - 0.5 * (1 << _SUBPIXEL)).astype(np.int32)   # cell (x, y)'s centre is (x, y) to OpenCV
     cv2.polylines(band, [centre], False, 1, thickness=2 * int(np.ceil(width)) + 1, lineType=cv2.LINE_8, shift=_SUBPIXEL)
-    free = problem.grown & (band > 0)
+    free = problem.grown[low[1]:high[1], low[0]:high[0]] & (band > 0)
     graph = CornerGraph(free)
     try:
-        vertices, length, _ = shortest_path(free, path[0], path[-1], should_stop, graph, under=path_length(path))
+        vertices, length, _ = shortest_path(free, local[0], local[-1], should_stop, graph, under=path_length(path))
     except SearchInterrupted:
         return path
     if not len(vertices) or length >= path_length(path):
         return path
-    optimum = clear_of_corners(graph, vertices)
+    optimum = clear_of_corners(graph, vertices, shift=low)
     return optimum if path_length(optimum) < path_length(path) and accept(optimum) else path

@@ -11,11 +11,12 @@ import numpy as np
 
 from mnhs_taichi.geometry import validate_path
 from mnhs_taichi.geometry.polyline import nearest_segment
-from mnhs_taichi.maps.grid import cell_centre
+from mnhs_taichi.engine.seeding import coarse_grid
 from mnhs_taichi.search.mnhs import mnhs_grid
 from mnhs_taichi.sight import TaichiSight
 
 MARGINS = (24.0, 96.0)   # px around the blocked stretch, before the whole map
+COARSE = 4               # px a cell of the first search in each box
 
 
 def ahead_of(plan: np.ndarray, source: np.ndarray) -> np.ndarray:
@@ -69,8 +70,10 @@ def _free(grown: np.ndarray, point) -> bool:
 
 
 def _search(grown: np.ndarray, a, b, stretch: np.ndarray, margin: float | None) -> np.ndarray | None:
-    """Cell centres (K, 2) of the compiled grid A* from a's cell to b's, inside the box of ``stretch``
-    grown by ``margin`` px (None: the whole map)."""
+    """Waypoints (K, 2) px of a free route from a's cell to b's inside the box of ``stretch`` grown by
+    ``margin`` px (None: the whole map): the compiled grid A* on the box at ``COARSE`` px a cell first
+    (a coarse cell free only when all its cells are, as the seed search's; a quarter of the cells),
+    then, where that finds nothing, on the box's own cells."""
     height, width = grown.shape
     if margin is None:
         x0, y0, x1, y1 = 0, 0, width, height
@@ -78,10 +81,33 @@ def _search(grown: np.ndarray, a, b, stretch: np.ndarray, margin: float | None) 
         low, high = stretch.min(axis=0) - margin, stretch.max(axis=0) + margin
         x0, y0 = max(int(low[0]), 0), max(int(low[1]), 0)
         x1, y1 = min(int(high[0]) + 1, width), min(int(high[1]) + 1, height)
-    start = (int(np.floor(a[0])) - x0, int(np.floor(a[1])) - y0)
-    goal = (int(np.floor(b[0])) - x0, int(np.floor(b[1])) - y0)
-    found = mnhs_grid(grown[y0:y1, x0:x1], start, goal, alpha=1, connectivity=8)
-    return cell_centre(found.path) + (x0, y0) if found.found else None
+    box, origin = grown[y0:y1, x0:x1], np.array([x0, y0], dtype=np.float64)
+    for factor in (COARSE, 1):
+        cells = coarse_grid(box, factor) if factor > 1 else box
+        ends = [_end_cell(grown, cells, factor, origin, p) for p in (a, b)]
+        if None in ends:
+            continue
+        found = mnhs_grid(cells, ends[0], ends[1], alpha=1, connectivity=8)
+        if found.found:
+            return (found.path.astype(np.float64) + 0.5) * factor + origin
+    return None
+
+
+def _end_cell(grown: np.ndarray, cells: np.ndarray, factor: int, origin: np.ndarray, point) -> tuple[int, int] | None:
+    """The cell (x, y) of ``cells`` (``factor`` px a cell, from ``origin``) to start a search at
+    ``point``: its own; on a coarse grid, where that is not free, the nearest free one of the 5 x 5
+    around it whose centre ``point`` sees on ``grown``; None when there is none."""
+    x, y = (int(np.floor(point[0] - origin[0])) // factor, int(np.floor(point[1] - origin[1])) // factor)
+    if cells[y, x] or factor == 1:
+        return (x, y) if cells[y, x] else None
+    rows, cols = np.mgrid[max(y - 2, 0):min(y + 3, cells.shape[0]), max(x - 2, 0):min(x + 3, cells.shape[1])]
+    free = cells[rows, cols]
+    rows, cols = rows[free], cols[free]
+    centres = (np.stack([cols, rows], axis=1) + 0.5) * factor + origin
+    for k in np.argsort(np.hypot(*(centres - point).T), kind="stable"):
+        if validate_path(grown, np.array([point, centres[k]])):
+            return int(cols[k]), int(rows[k])
+    return None
 
 
 def taut(problem, points: np.ndarray) -> np.ndarray:
