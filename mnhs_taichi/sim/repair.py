@@ -72,7 +72,7 @@ def _free(grown: np.ndarray, point) -> bool:
 def _search(grown: np.ndarray, a, b, stretch: np.ndarray, margin: float | None) -> np.ndarray | None:
     """Waypoints (K, 2) px of a free route from a's cell to b's inside the box of ``stretch`` grown by
     ``margin`` px (None: the whole map): the compiled grid A* on the box at ``COARSE`` px a cell first
-    (a coarse cell free only when all its cells are, as the seed search's; a quarter of the cells),
+    (a coarse cell free only when all its cells are, as the seed search's; a sixteenth of the cells),
     then, where that finds nothing, on the box's own cells."""
     height, width = grown.shape
     if margin is None:
