@@ -14,6 +14,7 @@ from mnhs_taichi.geometry import (
     segments_blocked,
     validate_path,
 )
+from mnhs_taichi.geometry import lines
 from mnhs_taichi.maps.grid import EndpointError, clearance, inflate, resolve_endpoints
 
 
@@ -207,6 +208,35 @@ def test_path_clearance_is_exact_against_dense_sampling():
         # Sampling finds a point at most 0.005 px from the true nearest one.
         assert exact <= dense_clearance(free, path) + 1e-12
         assert dense_clearance(free, path) - exact <= 0.006
+
+
+def test_path_clearance_with_a_reach_is_exact_near_and_a_bound_beyond():
+    """With a finite reach (the one keeps_clearance asks for), long segments are looked at in pieces,
+    the obstacles of every piece's window gathered at once: the answer is the dense sampling's where
+    the path comes within reach of an obstacle, and never below the true clearance elsewhere."""
+    rng = np.random.default_rng(6)
+    near_cases = 0
+    for _ in range(25):
+        free = random_grid(rng, (48, 64), 0.02)
+        path = rng.uniform(0.5, [63.5, 47.5], size=(4, 2))
+        reach = float(rng.uniform(1.0, 6.0))
+        dense, measured = dense_clearance(free, path), path_clearance(free, path, reach=reach)
+        assert measured >= dense - 0.006
+        if dense <= reach - 0.006:
+            near_cases += 1
+            assert measured <= dense + 1e-12 and dense - measured <= 0.006
+    assert near_cases >= 10
+
+
+def test_the_windows_gathered_at_once_are_the_windows_one_by_one():
+    rng = np.random.default_rng(9)
+    free = random_grid(rng, (30, 41), 0.2)
+    low = np.maximum(rng.integers(-3, 35, size=(40, 2)), 0)
+    high = np.clip(low + rng.integers(-2, 14, size=(40, 2)), 0, [41, 30])
+    one_by_one = [(k, x, y) for k, ((x0, y0), (x1, y1)) in enumerate(zip(low, high))
+                  for y in range(y0, y1) for x in range(x0, x1) if not free[y, x]]
+    gathered = [tuple(map(int, cell)) for cell in zip(*lines._windows_gathered(free, low, high))]
+    assert sorted(gathered) == sorted(one_by_one) and len(one_by_one) > 100
 
 
 def test_a_path_on_the_grown_grid_keeps_the_radius():

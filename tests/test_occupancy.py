@@ -3,6 +3,7 @@ every obstacle, against plain per-cell and per-obstacle references."""
 
 import math
 
+import cv2
 import numpy as np
 import pytest
 
@@ -10,9 +11,6 @@ from mnhs_taichi.maps.grid import clearance
 from mnhs_taichi.problem import Problem
 from mnhs_taichi.sim.occupancy import Occupancy, paint
 from mnhs_taichi.sim.world import Sensed, zones
-
-CAP = 16.0
-
 
 def crowd(rng, count: int, width: int, height: int) -> Sensed:
     """Discs and boxes, some still, some leaving the map."""
@@ -62,14 +60,13 @@ def test_zones_of_a_crowd_are_the_plain_copies_bit_for_bit(seed):
     assert not zone.velocity.any() and len(zones(crowd(rng, 0, 10, 10), 0.25, 1.0)) == 0
 
 
-@pytest.mark.parametrize("seed", range(3))
-def test_the_crowd_grids_are_the_per_cell_rule(seed):
-    rng = np.random.default_rng(10 + seed)
-    height, width = 120, 220
+@pytest.mark.parametrize("seed, height, width", [(0, 120, 220), (1, 120, 220), (2, 123, 217)])
+def test_the_crowd_grids_are_the_per_cell_rule(seed, height, width):
+    rng = np.random.default_rng(10 + seed)   # 123 x 217: the field's 4 x 4 blocks overhang the map
     static = np.ones((height, width), dtype=bool)
     static[30:45, 20:70] = False
     radius, keep_clear = 2.5, 9.0
-    occupancy = Occupancy(Problem.build(static, radius, (5, 5)), keep_clear=keep_clear, cap=CAP)
+    occupancy = Occupancy(Problem.build(static, radius, (5, 5)), keep_clear=keep_clear)
     zone = zones(crowd(rng, 15, width, height), 0.25, 1.0)
     position = np.array([70.3, 60.8])
     free, grown, field = occupancy.at(zone, position)
@@ -84,20 +81,23 @@ def test_the_crowd_grids_are_the_per_cell_rule(seed):
     assert np.array_equal(free, static & ~in_free)
     assert np.array_equal(grown, expected_grown)
     assert in_free.sum() > 500 and (near <= keep_clear).any()   # the case is not empty
-    # The field is a lower bound of the exact clearance of ``grown``, and exact where no zone is near.
-    exact = np.minimum(clearance(grown), CAP)
-    assert np.all(field <= exact + 1e-4)
-    far = ~plain_cells(static.shape, zone, radius + math.sqrt(2.0) + CAP + 12.0)
+    # The field is a lower bound of the exact clearance of ``grown``, and the static map's clearance
+    # where the zones are farther than that (by more than the 4 x 4 blocks' slack, 6 sqrt 2).
+    assert np.all(field <= clearance(grown) + 1e-4)
+    zone_cells = plain_cells(static.shape, zone, radius + math.sqrt(2.0))
+    to_zones = cv2.distanceTransform((~zone_cells).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    far = to_zones > occupancy.static_clearance + 6.0 * math.sqrt(2.0) + 0.5
     assert far.any() and np.array_equal(field[far], occupancy.static_clearance[far])
 
 
-def test_painting_runs_counts_overlaps_and_repeats():
+@pytest.mark.parametrize("count", [3000, 40])   # more cells than their rows hold (running sums), fewer (by index)
+def test_painting_runs_counts_overlaps_and_repeats(count):
     rng = np.random.default_rng(5)
     shape = (40, 70)
-    row = rng.integers(0, 40, 3000)
-    first = rng.integers(0, 70, 3000)
-    end = np.minimum(first + rng.integers(1, 12, 3000), 70)
-    row, first, end = np.r_[row, row[:50]], np.r_[first, first[:50]], np.r_[end, end[:50]]   # repeated runs
+    row = rng.integers(0, 40, count)
+    first = rng.integers(0, 70, count)
+    end = np.minimum(first + rng.integers(1, 12, count), 70)
+    row, first, end = np.r_[row, row[:20]], np.r_[first, first[:20]], np.r_[end, end[:20]]   # repeated runs
     expected = np.zeros(shape, dtype=bool)
     for r, a, b in zip(row, first, end):
         expected[r, a:b] = True

@@ -111,7 +111,7 @@ def test_the_grown_grid_blocks_all_that_inflating_the_zones_would(taichi_cpu):
     radius = 2.5
     obstacles = [disc([[40, 90], [120, 90]], 30.0, 6.0), disc([[100, 20]], 0.0, 4.0),
                  Obstacle(shape="box", path=np.array([[70.0, 70.0], [70.0, 110.0]]), speed=20.0, size=(12.0, 5.0))]
-    occupancy = Occupancy(Problem.build(static, radius, (12, 100)), keep_clear=6.0, cap=SimConfig().clearance_cap)
+    occupancy = Occupancy(Problem.build(static, radius, (12, 100)), keep_clear=6.0)
     for t in rng.uniform(0, 5, size=4):
         position = np.array([12.3, 100.7])
         zone = zones(sense(obstacles, t), 0.25, MARGIN)

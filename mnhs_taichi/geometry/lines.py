@@ -116,32 +116,36 @@ def validate_path(free: np.ndarray, path: np.ndarray) -> bool:
 
 
 def _segment_box_distance(a: np.ndarray, b: np.ndarray, boxes: np.ndarray) -> np.ndarray:
-    """(B,) exact distance px from segment a-b to each closed box (x0, y0, x1, y1): 0 where they meet,
-    else the least of the endpoints' distances to the box and the box corners' to the segment
-    (two disjoint convex polygons are nearest at a vertex of one of them)."""
+    """(B,) exact distance px from segment a[i]-b[i] to the closed box boxes[i] (x0, y0, x1, y1); a, b
+    (2,) for one segment or (B, 2), one per box: 0 where they meet, else the least of the endpoints'
+    distances to the box and the box corners' to the segment (two disjoint convex polygons are
+    nearest at a vertex of one of them)."""
+    a, b = np.broadcast_to(a, (len(boxes), 2)), np.broadcast_to(b, (len(boxes), 2))
     d = b - a
     t_lo, t_hi = np.zeros(len(boxes)), np.ones(len(boxes))
-    for axis in (0, 1):
-        lo, hi = boxes[:, axis], boxes[:, axis + 2]
-        if d[axis] == 0.0:
-            outside = (a[axis] < lo) | (a[axis] > hi)
-            t_hi = np.where(outside, -1.0, t_hi)
-        else:
-            t1, t2 = (lo - a[axis]) / d[axis], (hi - a[axis]) / d[axis]
-            t_lo, t_hi = np.maximum(t_lo, np.minimum(t1, t2)), np.minimum(t_hi, np.maximum(t1, t2))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for axis in (0, 1):
+            lo, hi, start, step = boxes[:, axis], boxes[:, axis + 2], a[:, axis], d[:, axis]
+            still = step == 0.0
+            t1, t2 = (lo - start) / step, (hi - start) / step
+            t_lo = np.where(still, t_lo, np.maximum(t_lo, np.minimum(t1, t2)))
+            t_hi = np.where(still, np.where((start < lo) | (start > hi), -1.0, t_hi),
+                            np.minimum(t_hi, np.maximum(t1, t2)))
     meets = t_lo <= t_hi
 
     def point_box(p):
-        dx = np.maximum(np.maximum(boxes[:, 0] - p[0], p[0] - boxes[:, 2]), 0.0)
-        dy = np.maximum(np.maximum(boxes[:, 1] - p[1], p[1] - boxes[:, 3]), 0.0)
+        dx = np.maximum(np.maximum(boxes[:, 0] - p[:, 0], p[:, 0] - boxes[:, 2]), 0.0)
+        dy = np.maximum(np.maximum(boxes[:, 1] - p[:, 1], p[:, 1] - boxes[:, 3]), 0.0)
         return np.hypot(dx, dy)
 
     best = np.minimum(point_box(a), point_box(b))
-    length2 = float(d @ d)
+    length2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
+    positive = length2 > 0
     for cx, cy in ((0, 1), (2, 1), (0, 3), (2, 3)):
-        corner = boxes[:, [cx, cy]]
-        t = np.clip(((corner - a) @ d) / length2, 0.0, 1.0) if length2 > 0 else np.zeros(len(boxes))
-        best = np.minimum(best, np.hypot(*(a + t[:, None] * d - corner).T))
+        corner_x, corner_y = boxes[:, cx], boxes[:, cy]
+        along = (corner_x - a[:, 0]) * d[:, 0] + (corner_y - a[:, 1]) * d[:, 1]
+        t = np.where(positive, np.clip(along / np.where(positive, length2, 1.0), 0.0, 1.0), 0.0)
+        best = np.minimum(best, np.hypot(a[:, 0] + t * d[:, 0] - corner_x, a[:, 1] + t * d[:, 1] - corner_y))
     return np.where(meets, 0.0, best)
 
 
@@ -164,15 +168,37 @@ def path_clearance(free: np.ndarray, path: np.ndarray, reach: float = math.inf) 
         count = 1 if not math.isfinite(reach) else max(1, math.ceil(np.hypot(*(b - a)) / _PIECE))
         ends = a + np.linspace(0.0, 1.0, count + 1)[:, None] * (b - a)
         pieces.extend(itertools.pairwise(ends))
-    for a, b in pieces:
-        x0, y0 = np.floor(np.minimum(a, b) - margin).astype(int)
-        x1, y1 = np.ceil(np.maximum(a, b) + margin).astype(int)
-        x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, width), min(y1, height)
-        rows, cols = np.nonzero(~free[y0:y1, x0:x1])
-        if len(rows):
-            boxes = np.stack([cols + x0, rows + y0, cols + x0 + 1, rows + y0 + 1], axis=1).astype(np.float64)
-            best = min(best, float(_segment_box_distance(a, b, boxes).min()))
+    a, b = np.array([p[0] for p in pieces]), np.array([p[1] for p in pieces])
+    # Each piece's window: its bounding box grown by the margin, in whole cells, inside the map.
+    low = np.maximum(np.floor(np.minimum(a, b) - margin).astype(np.int64), 0)
+    high = np.clip(np.ceil(np.maximum(a, b) + margin).astype(np.int64), 0, [width, height])
+    if math.isfinite(reach):
+        owner, cols, rows = _windows_gathered(free, low, high)
+        found = [(owner, cols, rows)] if len(owner) else []
+    else:   # windows as large as the map: one at a time
+        found = []
+        for k, ((x0, y0), (x1, y1)) in enumerate(zip(low, high)):
+            rows, cols = np.nonzero(~free[y0:y1, x0:x1])
+            if len(rows):
+                found.append((k, cols + x0, rows + y0))
+    for owner, cols, rows in found:
+        boxes = np.stack([cols, rows, cols + 1, rows + 1], axis=1).astype(np.float64)
+        best = min(best, float(_segment_box_distance(a[owner], b[owner], boxes).min()))
     return best
+
+
+def _windows_gathered(free: np.ndarray, low: np.ndarray, high: np.ndarray) -> tuple:
+    """The obstacle cells in each window [low, high) (x, y) of ``free``: (window, column, row) arrays,
+    every window in one gather of a (windows, rows, columns) block as tall and wide as the largest."""
+    height, width = free.shape
+    size = np.maximum(high - low, 0).max(axis=0)
+    xs = low[:, 0, None] + np.arange(size[0])[None, :]
+    ys = low[:, 1, None] + np.arange(size[1])[None, :]
+    inside = (ys < high[:, 1, None])[:, :, None] & (xs < high[:, 0, None])[:, None, :]
+    flat = (np.minimum(ys, height - 1) * width)[:, :, None] + np.minimum(xs, width - 1)[:, None, :]
+    hits = np.flatnonzero(~np.ravel(free)[flat] & inside)
+    cells = np.ravel(flat)[hits]
+    return hits // (size[0] * size[1]), cells % width, cells // width
 
 
 def keeps_clearance(free: np.ndarray, path: np.ndarray, radius: float) -> bool:

@@ -31,7 +31,6 @@ class SimConfig:
     detours: int = 4                # detoured copies of the plan handed to a warm re-plan
     warm_generations: int = 1       # generations of a warm re-plan
     reseed_after: int = 8           # warm re-plans in a row without a path before one may search for a seed
-    clearance_cap: float = 16.0     # the line-of-sight skip field is kept up to this far
     detour_slack: float = 0.05      # a re-plan's path this much longer than the plan's rest is left...
     patience: float = 2.0           # ...while the block is beyond the horizon, and this long once within it
     planner: PlannerConfig = field(default_factory=lambda: SIM_PLANNER)

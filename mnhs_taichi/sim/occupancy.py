@@ -14,21 +14,24 @@ BLOCK = 4   # cells per side of the coarse grid that bounds the clearance field 
 
 class Occupancy:
     """The grids of ``problem`` (the static :class:`~mnhs_taichi.problem.Problem`) with zones drawn
-    in; ``keep_clear`` px around the robot are left to the controller; the clearance field is kept
-    up to ``cap`` px."""
+    in; ``keep_clear`` px around the robot are left to the controller."""
 
-    def __init__(self, problem, keep_clear: float, cap: float):
+    def __init__(self, problem, keep_clear: float):
         self.static = problem.free
         self.radius = problem.radius
         self.keep_clear = keep_clear
-        self.cap = cap
         self.static_grown = problem.grown
-        self.static_clearance = np.minimum(problem.clearance, cap)
+        self.static_clearance = problem.clearance
+        # The same padded to whole BLOCK x BLOCK blocks, seen as (rows of blocks, BLOCK, columns), so
+        # that a bound per block, repeated along its row, applies to its cells by broadcasting.
+        height, width = self.static.shape
+        padded = np.pad(self.static_clearance, ((0, -height % BLOCK), (0, -width % BLOCK)), constant_values=np.inf)
+        self.blocks = padded.reshape(padded.shape[0] // BLOCK, BLOCK, padded.shape[1])
 
     def at(self, zone: Sensed, position) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(free, grown, clearance): the static map with every shape of ``zone`` (``world.zones``)
         blocked, the same grown by the robot radius, and a lower bound of the clearance field of
-        ``grown`` (capped at ``cap`` px), for the line-of-sight walk.
+        ``grown``, for the line-of-sight walk.
 
         A cell of ``free`` is blocked when its square meets the zone; one of ``grown`` when it comes
         within radius + sqrt 2 of it, which blocks every cell that growing ``free`` by the radius
@@ -46,11 +49,12 @@ class Occupancy:
         grown = self.static_grown & ~spared(paint(reach, shape), position, max(self.keep_clear - self.radius - 2.0, 0.0))
         x, y = int(position[0]), int(position[1])
         grown[max(y - 1, 0):y + 2, max(x - 1, 0):x + 2] = self.static[max(y - 1, 0):y + 2, max(x - 1, 0):x + 2]
-        field = self.static_clearance.copy()
-        if len(zone):
-            rows, bound = gap_bound(reach, shape, self.cap)
-            np.minimum(field[rows], bound, out=bound)
-            field[rows] = bound
+        if len(zone) and len(reach[0]):
+            bound = np.repeat(gap_bound(reach, shape), BLOCK, axis=1)[:, None, :]
+            field = np.minimum(self.blocks, bound).reshape(self.blocks.shape[0] * BLOCK, -1)
+            field = field if field.shape == shape else np.ascontiguousarray(field[:shape[0], :shape[1]])
+        else:
+            field = self.static_clearance.copy()
         return free, grown, field
 
 
@@ -85,9 +89,10 @@ def runs(shapes: Sensed, reach: np.ndarray, shape: tuple[int, int]) -> Runs:
 
 
 def paint(cells: Runs, shape: tuple[int, int]) -> np.ndarray:
-    """(H, W) bool, True on the ``cells``. Each run adds one at its first column and takes one away
-    after its last; the sum along each row (OpenCV's integral image, exact in float32 below 2^24
-    runs) is then positive on the runs' cells. Only the rows with a run are summed."""
+    """(H, W) bool, True on the ``cells``. Where the runs hold fewer cells than their rows (a few
+    zones), each run's cells are set by flat index. Otherwise (a crowd: many runs, overlapping) each
+    run adds one at its first column and takes one away after its last, and the running sum along
+    each row is then positive on the runs' cells; only the rows with a run are summed."""
     height, width = shape
     row, first, end = cells
     out = np.zeros(shape, dtype=bool)
@@ -95,12 +100,17 @@ def paint(cells: Runs, shape: tuple[int, int]) -> np.ndarray:
         return out
     touched = np.zeros(height, dtype=bool)
     touched[row] = True
+    length = end - first
+    total = int(length.sum())
+    if total < int(touched.sum()) * width:
+        start = row * width + first
+        out.ravel()[np.arange(total) - np.repeat(np.cumsum(length) - length - start, length)] = True
+        return out
     rows = np.flatnonzero(touched)
     at = (np.cumsum(touched) - 1)[row] * (width + 1)
-    weights = np.concatenate([np.ones(len(row)), np.full(len(row), -1.0)])
-    marks = np.bincount(np.concatenate([at + first, at + end]), weights, minlength=len(rows) * (width + 1))
-    total = cv2.integral(marks.astype(np.float32).reshape(len(rows), width + 1), sdepth=cv2.CV_32F)
-    out[rows] = (total[1:, 1:width + 1] - total[:-1, 1:width + 1]) > 0.5
+    size = len(rows) * (width + 1)
+    marks = np.bincount(at + first, minlength=size) - np.bincount(at + end, minlength=size)
+    out[rows] = np.cumsum(marks.reshape(len(rows), width + 1)[:, :width], axis=1) > 0
     return out
 
 
@@ -115,11 +125,10 @@ def spared(blocked: np.ndarray, position: np.ndarray, within: float) -> np.ndarr
     return blocked
 
 
-def gap_bound(cells: Runs, shape: tuple[int, int], cap: float, block: int = BLOCK) -> tuple[np.ndarray, np.ndarray]:
-    """A lower bound of each cell centre's distance to the nearest of ``cells``' cell centres, from
-    the exact distance transform of a grid ``block`` times coarser: ``(rows, bound)``, the bound
-    (len(rows), W) float32 on the rows that come within ``cap`` px of a cell (elsewhere it is over
-    ``cap``).
+def gap_bound(cells: Runs, shape: tuple[int, int], block: int = BLOCK) -> np.ndarray:
+    """A lower bound of each cell centre's distance to the nearest of ``cells``' cell centres, one
+    per ``block`` x ``block`` block of an (H, W) grid, from the exact distance transform of the
+    grid of blocks: (ceil(H / block), ceil(W / block)) float32.
 
     A cell centre lies within (block - 1) / sqrt 2 of its block's centre, so two centres in blocks
     whose centres are D blocks apart are at least block D - (block - 1) sqrt 2 apart."""
@@ -128,8 +137,4 @@ def gap_bound(cells: Runs, shape: tuple[int, int], cap: float, block: int = BLOC
     coarse = (-(-height // block), -(-width // block))
     near = paint((row // block, first // block, (end - 1) // block + 1), coarse)
     distance = cv2.distanceTransform((~near).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-    bound = np.maximum(block * distance - (block - 1) * math.sqrt(2.0), 0.0)
-    rows = np.flatnonzero((bound < cap).any(axis=1))
-    fine = cv2.resize(bound[rows], (coarse[1] * block, len(rows) * block), interpolation=cv2.INTER_NEAREST)
-    fine_rows = (rows[:, None] * block + np.arange(block)[None, :]).ravel()
-    return fine_rows[fine_rows < height], fine[fine_rows < height, :width]
+    return np.maximum(block * distance - (block - 1) * math.sqrt(2.0), 0.0)

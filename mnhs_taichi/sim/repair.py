@@ -10,6 +10,7 @@ the whole is checked exactly (``Problem.accepts``) before it is returned.
 import numpy as np
 
 from mnhs_taichi.geometry import validate_path
+from mnhs_taichi.geometry.lines import segments_blocked
 from mnhs_taichi.geometry.polyline import nearest_segment
 from mnhs_taichi.engine.seeding import coarse_grid
 from mnhs_taichi.search.mnhs import mnhs_grid
@@ -34,10 +35,10 @@ def repair(problem, plan: np.ndarray | None) -> np.ndarray | None:
     route = ahead_of(np.asarray(plan, dtype=np.float64), problem.source) if plan is not None and len(plan) else None
     if route is None or not np.array_equal(route[-1], problem.target):
         route = np.vstack([problem.source, problem.target])
-    blocked = [k for k in range(len(route) - 1) if not _sees(problem, route[k:k + 2])]
-    if not blocked:
+    blocked = np.flatnonzero(segments_blocked(problem.grown, route[:-1], route[1:]))
+    if not len(blocked):
         return route
-    first, last = blocked[0], blocked[-1] + 1   # route[first] .. route[last] is what must change
+    first, last = int(blocked[0]), int(blocked[-1]) + 1   # route[first] .. route[last] is what must change
     grown = problem.grown
     while first > 0 and not _free(grown, route[first]):
         first -= 1

@@ -132,8 +132,7 @@ class Simulation:
         scenario, robot = self.scenario, self.scenario.robot
         notify(self.observer, "on_sim_start", SimStart(scenario, self.problem))
         t0 = time.perf_counter()
-        self.occupancy = Occupancy(self.problem, keep_clear=robot.radius + robot.speed * self.config.replan_every,
-                                   cap=self.config.clearance_cap)
+        self.occupancy = Occupancy(self.problem, keep_clear=robot.radius + robot.speed * self.config.replan_every)
         self.plan = self.replanner.first(should_stop)
         self.first_ms = (time.perf_counter() - t0) * 1e3
         self._event(0.0, f"first plan ({self.replanner_kind}): " + (
