@@ -15,6 +15,7 @@ from mnhs_taichi.geometry import (
     validate_path,
 )
 from mnhs_taichi.geometry import lines
+from mnhs_taichi.geometry.polyline import nearest_segment, nearest_segments
 from mnhs_taichi.maps.grid import EndpointError, clearance, inflate, resolve_endpoints
 
 
@@ -342,3 +343,19 @@ def test_connected_equals_a_breadth_first_search():
         free = random_grid(rng, (13, 17), 0.42)
         a, b = (tuple(int(v) for v in rng.integers(0, (17, 13))) for _ in range(2))
         assert connected(free, a, b) == bfs_reachable(free, a, b), (a, b)
+
+
+def test_nearest_segments_are_the_densely_sampled_nearest():
+    """Each point's nearest segment of a polyline (the first of equals) and its distance, against
+    every segment sampled at 2,001 points; a segment of length zero included."""
+    rng = np.random.default_rng(12)
+    for _ in range(10):
+        polyline = rng.uniform(0, 100, size=(int(rng.integers(2, 9)), 2))
+        polyline[1] = polyline[0] if rng.random() < 0.3 else polyline[1]
+        points = rng.uniform(-20, 120, size=(40, 2))
+        index, gap = nearest_segments(polyline, points)
+        t = np.linspace(0.0, 1.0, 2001)[:, None]
+        for k, point in enumerate(points):
+            sampled = [np.hypot(*(a + t * (b - a) - point).T).min() for a, b in zip(polyline[:-1], polyline[1:])]
+            assert abs(gap[k] - min(sampled)) <= 0.05 and sampled[index[k]] <= min(sampled) + 0.05
+            assert nearest_segment(polyline, point) == (index[k], gap[k])

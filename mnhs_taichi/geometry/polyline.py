@@ -21,8 +21,17 @@ def points_at(polyline: np.ndarray, distances, along: np.ndarray | None = None) 
 def nearest_segment(polyline: np.ndarray, point) -> tuple[int, float]:
     """``(i, gap)``: the segment ``polyline[i]``-``polyline[i + 1]`` that passes nearest to ``point``
     (x, y) px (the first of equals), and its distance px. Needs two vertices or more."""
+    i, gap = nearest_segments(polyline, np.reshape(point, (1, 2)))
+    return int(i[0]), float(gap[0])
+
+
+def nearest_segments(polyline: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`nearest_segment` for each of ``points`` (P, 2) at once: (P,) int and (P,) float64."""
     a, d = polyline[:-1], np.diff(polyline, axis=0)
-    t = np.clip(np.einsum("ij,ij->i", point - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0.0, 1.0)
-    gap = np.hypot(*(a + t[:, None] * d - point).T)
-    i = int(np.argmin(gap))
-    return i, float(gap[i])
+    points = np.asarray(points, dtype=np.float64)
+    x, y = points[:, 0, None], points[:, 1, None]
+    along = (x - a[:, 0]) * d[:, 0] + (y - a[:, 1]) * d[:, 1]
+    t = np.clip(along / np.maximum(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1], 1e-12), 0.0, 1.0)
+    gap = np.hypot(a[:, 0] + t * d[:, 0] - x, a[:, 1] + t * d[:, 1] - y)
+    i = np.argmin(gap, axis=1)
+    return i, gap[np.arange(len(gap)), i]

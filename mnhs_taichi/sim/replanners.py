@@ -26,7 +26,7 @@ import math
 import numpy as np
 
 from mnhs_taichi.engine.planner import Planner
-from mnhs_taichi.geometry.polyline import nearest_segment
+from mnhs_taichi.geometry.polyline import nearest_segments
 from mnhs_taichi.maps.grid import cell_centre
 from mnhs_taichi.search.incremental import DStarLite
 from mnhs_taichi.search.mnhs import mnhs_grid
@@ -39,12 +39,15 @@ def detours(plan: np.ndarray, zone: Sensed, radius: float, most: int = SimConfig
     each, the plan with four waypoints added where it crosses, two on either side of the zone, so
     that MNHS on the individual's graph can take whichever side is free."""
     out = []
+    if not len(zone) or len(plan) < 2:
+        return out
+    nearest, gaps = nearest_segments(plan, zone.centre)
+    reaches = zone.rho + radius + np.hypot(*zone.half.T) + 2.0
     for k in np.argsort(np.hypot(*(zone.centre - plan[0]).T)):
         if len(out) == most:
             break
-        reach = zone.rho[k] + radius + float(np.hypot(*zone.half[k])) + 2.0
-        i, gap = nearest_segment(plan, zone.centre[k])
-        if gap >= reach:
+        reach, i = float(reaches[k]), int(nearest[k])
+        if gaps[k] >= reach:
             continue
         piece = plan[i + 1] - plan[i]
         along_piece = piece / math.sqrt(max(float(piece @ piece), 1e-12))
