@@ -58,6 +58,8 @@ def run(arch: str) -> dict:
         found = mnhs_grid(free, (1, 1), (198, 158), alpha=1, connectivity=connectivity, record=True, core="auto")
         out[f"astar{connectivity}_path"], out[f"astar{connectivity}_order"] = found.path, found.order
         out[f"astar{connectivity}_cost"] = np.array(found.cost)
+    # The grid path pulled taut in one serial launch (the warm re-planner's repair).
+    out["chain"] = los.farthest_chain(free, out["astar8_path"] + 0.5, clearance=field)
     result = plan(paper, config=PlannerConfig(generations=15, population=40), seed=0)
     out["plan_path"], out["plan_best"] = result.path, np.array([r.best for r in result.history])
     return out

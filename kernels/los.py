@@ -125,6 +125,34 @@ def _kernel_segments_free(free: ti.types.ndarray(dtype=ti.u8, ndim=2),
         out[s] = ti.cast(_func_segment_free(free, clearance, skip, a[s, 0], a[s, 1], b[s, 0], b[s, 1]), ti.u8)
 
 
+@ti.kernel
+def _kernel_farthest_chain(free: ti.types.ndarray(dtype=ti.u8, ndim=2),
+                           clearance: ti.types.ndarray(dtype=ti.f32, ndim=2), skip: ti.i32,
+                           points: ti.types.ndarray(dtype=ti.f32, ndim=2),
+                           chain: ti.types.ndarray(dtype=ti.i32, ndim=1)) -> ti.i32:
+    # One thread: from each kept point the farthest later point in sight (looked for from the last
+    # back, so the first free segment found ends the look), the next point where none is.
+    ti.loop_config(serialize=True)
+    count = 1
+    for _ in range(1):
+        last = points.shape[0] - 1
+        anchor = 0
+        chain[0] = 0
+        while anchor < last:
+            reach = anchor + 1
+            j = last
+            while j > anchor + 1:
+                if _func_segment_free(free, clearance, skip, points[anchor, 0], points[anchor, 1],
+                                      points[j, 0], points[j, 1]) == 1:
+                    reach = j
+                    j = anchor   # found: stop looking
+                j -= 1
+            chain[count] = reach
+            count += 1
+            anchor = reach
+    return count
+
+
 def _require_runtime() -> None:
     if ti.lang.impl.get_runtime().prog is None:
         raise RuntimeError("Taichi is not started: call mnhs_taichi.init(arch=...) before the kernels")
@@ -196,3 +224,19 @@ def segments_free(free, a, b, clearance=None) -> np.ndarray:
     if len(a):
         _kernel_segments_free(grid, field, skip, a, b, out)
     return out.astype(bool)
+
+
+def farthest_chain(free, points, clearance=None) -> np.ndarray:
+    """The greedy string pull of ``points`` (N, 2) px in one launch: indices (K,) int32 of the points
+    kept, from 0: after each kept point the farthest later one it sees (``segments_free``'s walk,
+    the same answers), or the next one where it sees none. ``free`` and ``clearance`` as for
+    :func:`pair_visibility`."""
+    _require_runtime()
+    grid = _as_grid(free)
+    field, skip = _as_clearance(clearance, grid)
+    points = _as_points(points, 2, "points")
+    if len(points) < 2:
+        return np.zeros(len(points), dtype=np.int32)
+    chain = np.zeros(len(points), dtype=np.int32)
+    count = _kernel_farthest_chain(grid, field, skip, points, chain)
+    return chain[:count]

@@ -107,3 +107,8 @@ class TaichiSight:
     def segments(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """a, b (S, 2) px -> (S,) bool, True = free."""
         return self._los.segments_free(self.free, a, b, clearance=self.clearance)
+
+    def farthest_chain(self, points: np.ndarray) -> np.ndarray:
+        """points (N, 2) px -> the indices (K,) of a greedy string pull: from 0, after each kept point
+        the farthest later one in sight (by :meth:`segments`' answers), else the next one."""
+        return self._los.farthest_chain(self.free, points, clearance=self.clearance)

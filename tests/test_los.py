@@ -182,3 +182,25 @@ def test_property_random_maps_and_awkward_segments(cells, segment):
     free = np.array(cells, dtype=bool).reshape(16, 16)
     ax, ay, bx, by = segment
     check_contract(free, np.array([[ax, ay]]), np.array([[bx, by]]))
+
+
+@pytest.mark.parametrize("density", [0.02, 0.15])
+def test_the_farthest_chain_is_the_greedy_pull_asked_one_point_at_a_time(density):
+    """``farthest_chain`` (one serial launch) against the greedy string pull that asks
+    ``segments_free`` about all the later points of each kept point: the same indices."""
+    from kernels.los import farthest_chain, segments_free
+
+    rng = np.random.default_rng(int(density * 100))
+    free = random_grid(rng, (60, 80), density)
+    field = clearance(free)
+    cells = np.argwhere(free)[:, ::-1] + 0.5
+    for _ in range(12):
+        points = cells[rng.integers(0, len(cells), int(rng.integers(2, 40)))].astype(np.float32)
+        expected, anchor = [0], 0
+        while anchor < len(points) - 1:
+            ahead = points[anchor + 1:]
+            seen = np.flatnonzero(segments_free(free, np.broadcast_to(points[anchor], ahead.shape), ahead, clearance=field))
+            anchor = anchor + 1 + (int(seen[-1]) if len(seen) else 0)
+            expected.append(anchor)
+        assert farthest_chain(free, points, clearance=field).tolist() == expected
+    assert farthest_chain(free, points[:1]).tolist() == [0]

@@ -155,3 +155,54 @@ def test_the_grid_baseline_is_the_grid_optimum_pulled_taut():
     shut = np.ones((40, 60), dtype=bool)
     shut[:, 30] = False
     assert Grid._search(Problem.build(shut, 0.0, (2, 20), (57, 20))) is None
+
+
+def greedy_taut(problem, points: np.ndarray) -> np.ndarray:
+    """The string pull one kept point at a time: the farthest later point the kernel sees that the
+    exact check confirms, else the next one."""
+    from mnhs_taichi.geometry import validate_path
+    from mnhs_taichi.sight import TaichiSight
+
+    sight = TaichiSight.for_problem(problem)
+    kept, anchor = [points[0]], 0
+    while anchor < len(points) - 1:
+        ahead = points[anchor + 1:]
+        seen = np.flatnonzero(sight.segments(np.broadcast_to(points[anchor], ahead.shape), ahead))
+        reach = anchor + 1
+        for k in seen[::-1]:
+            if k == 0 or validate_path(problem.grown, points[[anchor, anchor + 1 + k]]):
+                reach = anchor + 1 + int(k)
+                break
+        kept.append(points[reach])
+        anchor = reach
+    return np.asarray(kept)
+
+
+@pytest.mark.parametrize("refuse_first", [False, True])
+def test_taut_is_the_greedy_pull_and_its_exact_check_is_obeyed(monkeypatch, refuse_first):
+    """taut (the whole pull in one launch, its steps checked exactly at once) gives the greedy pull
+    of the reference; when the exact check refuses a step of the launch's pull (forced here), the
+    pull goes on one point at a time from there, and ends the same where that step was free."""
+    import mnhs_taichi.sim.repair as repair_module
+
+    free = wall_with_two_gaps()
+    problem = Problem.build(free, 1.5, (10, 70), (110, 10))
+    from mnhs_taichi.search.mnhs import mnhs_grid
+
+    dense = mnhs_grid(problem.grown, (10, 70), (110, 10), alpha=1).path.astype(np.float64) + 0.5   # every cell
+    refused = []
+    if refuse_first:
+        exact = repair_module.segments_blocked
+
+        def refusing(grid, a, b):
+            blocked = exact(grid, a, b)
+            if not refused and len(blocked):
+                refused.append(len(blocked))
+                blocked = blocked.copy()
+                blocked[0] = True   # the launch's first long step, refused
+            return blocked
+
+        monkeypatch.setattr(repair_module, "segments_blocked", refusing)
+    pulled = repair_module.taut(problem, dense)
+    assert np.array_equal(pulled, greedy_taut(problem, dense)) and len(pulled) < len(dense) / 3
+    assert bool(refused) == refuse_first and problem.accepts(pulled)

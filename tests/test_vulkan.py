@@ -50,6 +50,7 @@ def test_every_kernel_and_a_whole_plan_agree_on_vulkan_and_x64(tmp_path, vulkan_
     pairs = runs["cpu"]["pairs"]
     assert np.isinf(pairs).sum() > 1000 and np.isfinite(pairs).sum() > 1000
     assert len(runs["cpu"]["exact_path"]) >= 2 and len(runs["cpu"]["astar8_path"]) > 100 and len(runs["cpu"]["plan_path"]) >= 2
+    assert len(runs["cpu"]["chain"]) > 3
 
 
 def test_the_compiled_grid_search_says_it_runs_on_the_host_on_vulkan(vulkan_device):

@@ -113,10 +113,18 @@ def _end_cell(grown: np.ndarray, cells: np.ndarray, factor: int, origin: np.ndar
 
 def taut(problem, points: np.ndarray) -> np.ndarray:
     """``points`` with every waypoint dropped that the path can skip, greedily from the first: from
-    each kept point, the farthest later point in sight. The Taichi line of sight looks at all the
-    later points in one launch; the exact check then confirms the farthest (or the next one)."""
+    each kept point, the farthest later point in sight, confirmed by the exact check (the next point
+    is always taken). The Taichi line of sight pulls the whole string in one launch (each kept
+    point looks from the last point back); its steps are then checked exactly at once, and from the
+    first that fails, each kept point's later points go to the kernel in one launch, the farthest
+    seen first until one passes."""
     sight = TaichiSight.for_problem(problem)
-    kept, anchor, last = [points[0]], 0, len(points) - 1
+    chain = sight.farthest_chain(points)
+    skips = np.flatnonzero(np.diff(chain) > 1)
+    wrong = skips[segments_blocked(problem.grown, points[chain[skips]], points[chain[skips + 1]])]
+    if not len(wrong):
+        return points[chain]
+    kept, anchor, last = list(points[chain[:wrong[0] + 1]]), int(chain[wrong[0]]), len(points) - 1
     while anchor < last:
         ahead = points[anchor + 1:]
         seen = np.flatnonzero(sight.segments(np.broadcast_to(points[anchor], ahead.shape), ahead))
