@@ -6,9 +6,9 @@ exact clearance check of a path (``keeps_clearance``) on the same grids.
 
 For each scenario, ``--samples`` moments spread over its first 30 s: the obstacles sensed there, as
 the simulator senses them, their zones, and the robot at its start. Prints per scenario the zones,
-the runs the grown grid is painted from, and the median and maximum milliseconds of each step
-(``runs``, ``paint``, ``gap_bound``: the parts of ``at``; then ``at`` whole; then the exact check of
-the straight line from the start to the goal, whatever it meets).
+the runs the grown grid is painted from, and the median milliseconds (each the least of 3 runs) of
+each step: ``runs``, ``paint``, ``gap_bound`` (the parts of ``at``), then ``at`` whole (with its
+maximum), then the exact check of the straight line from the start to the goal, whatever it meets.
 """
 
 import argparse

@@ -12,6 +12,7 @@ from mnhs_taichi.problem import Problem
 from mnhs_taichi.sim.occupancy import Occupancy, paint
 from mnhs_taichi.sim.world import Sensed, zones
 
+
 def crowd(rng, count: int, width: int, height: int) -> Sensed:
     """Discs and boxes, some still, some leaving the map."""
     box = rng.random(count) < 0.3

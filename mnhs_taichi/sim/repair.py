@@ -9,8 +9,7 @@ the whole is checked exactly (``Problem.accepts``) before it is returned.
 
 import numpy as np
 
-from mnhs_taichi.geometry import validate_path
-from mnhs_taichi.geometry.lines import segments_blocked
+from mnhs_taichi.geometry import segments_blocked, validate_path
 from mnhs_taichi.geometry.polyline import nearest_segment
 from mnhs_taichi.engine.seeding import coarse_grid
 from mnhs_taichi.search.mnhs import mnhs_grid
