@@ -129,9 +129,10 @@ def _kernel_segments_free(free: ti.types.ndarray(dtype=ti.u8, ndim=2),
 def _kernel_farthest_chain(free: ti.types.ndarray(dtype=ti.u8, ndim=2),
                            clearance: ti.types.ndarray(dtype=ti.f32, ndim=2), skip: ti.i32,
                            points: ti.types.ndarray(dtype=ti.f32, ndim=2),
-                           chain: ti.types.ndarray(dtype=ti.i32, ndim=1)) -> ti.i32:
-    # One thread: from each kept point the farthest later point in sight (looked for from the last
-    # back, so the first free segment found ends the look), the next point where none is.
+                           chain: ti.types.ndarray(dtype=ti.i32, ndim=1), lookahead: ti.i32) -> ti.i32:
+    # One thread: from each kept point the farthest later point in sight at most lookahead + 1 on
+    # (looked for from the farthest back, so the first free segment found ends the look), the next
+    # point where none is.
     ti.loop_config(serialize=True)
     count = 1
     for _ in range(1):
@@ -140,7 +141,7 @@ def _kernel_farthest_chain(free: ti.types.ndarray(dtype=ti.u8, ndim=2),
         chain[0] = 0
         while anchor < last:
             reach = anchor + 1
-            j = last
+            j = ti.min(last, anchor + 1 + lookahead)
             while j > anchor + 1:
                 if _func_segment_free(free, clearance, skip, points[anchor, 0], points[anchor, 1],
                                       points[j, 0], points[j, 1]) == 1:
@@ -226,10 +227,11 @@ def segments_free(free, a, b, clearance=None) -> np.ndarray:
     return out.astype(bool)
 
 
-def farthest_chain(free, points, clearance=None) -> np.ndarray:
+def farthest_chain(free, points, clearance=None, lookahead: int | None = None) -> np.ndarray:
     """The greedy string pull of ``points`` (N, 2) px in one launch: indices (K,) int32 of the points
     kept, from 0: after each kept point the farthest later one it sees (``segments_free``'s walk,
-    the same answers), or the next one where it sees none. ``free`` and ``clearance`` as for
+    the same answers), or the next one where it sees none. ``lookahead``: a kept point looks at most
+    that many points beyond the next (None: to the last). ``free`` and ``clearance`` as for
     :func:`pair_visibility`."""
     _require_runtime()
     grid = _as_grid(free)
@@ -238,5 +240,6 @@ def farthest_chain(free, points, clearance=None) -> np.ndarray:
     if len(points) < 2:
         return np.zeros(len(points), dtype=np.int32)
     chain = np.zeros(len(points), dtype=np.int32)
-    count = _kernel_farthest_chain(grid, field, skip, points, chain)
+    ahead = len(points) if lookahead is None else max(int(lookahead), 0)
+    count = _kernel_farthest_chain(grid, field, skip, points, chain, min(ahead, len(points)))
     return chain[:count]

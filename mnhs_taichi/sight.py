@@ -24,7 +24,9 @@ from mnhs_taichi.runtime import ensure_started
 
 class Sight(Protocol):
     """A line-of-sight backend on one grid. ``for_problem(problem)`` (optional) gives the same kind
-    of backend, with the same settings, on another problem's grid."""
+    of backend, with the same settings, on another problem's grid; ``farthest_chain(points,
+    lookahead)`` (optional, :class:`TaichiSight`'s) a whole string pull by ``segments``' answers in
+    one call, which refinement uses where a backend has it."""
 
     free: np.ndarray
 
@@ -108,7 +110,8 @@ class TaichiSight:
         """a, b (S, 2) px -> (S,) bool, True = free."""
         return self._los.segments_free(self.free, a, b, clearance=self.clearance)
 
-    def farthest_chain(self, points: np.ndarray) -> np.ndarray:
+    def farthest_chain(self, points: np.ndarray, lookahead: int | None = None) -> np.ndarray:
         """points (N, 2) px -> the indices (K,) of a greedy string pull: from 0, after each kept point
-        the farthest later one in sight (by :meth:`segments`' answers), else the next one."""
-        return self._los.farthest_chain(self.free, points, clearance=self.clearance)
+        the farthest later one in sight (by :meth:`segments`' answers) at most ``lookahead`` beyond
+        the next (None: any), else the next one."""
+        return self._los.farthest_chain(self.free, points, clearance=self.clearance, lookahead=lookahead)

@@ -166,3 +166,49 @@ def test_refine_returns_only_a_path_the_float64_check_accepts(taichi_cpu):
     # Pulled taut, never through a corner: shorter than the EA's path, no shorter than the exact optimum.
     exact = exact_optimum("8room_000.map", 1939)["exact"]
     assert exact * (1 - 1e-6) <= path_length(tight) < path_length(path) - 1.0
+
+
+def _breed_leg_by_leg(legs: Legs, cuts, orders) -> None:
+    """The leg-wise breeding one leg at a time with the paper's operators as ``ea.py`` has them: the
+    reference that ``Legs._breed`` (all legs of one length at once) must equal to the last bit."""
+    from mnhs_taichi.engine import ea
+    from mnhs_taichi.engine.legs import SNAP
+
+    shrink = 1.0 - legs.generation / max(legs.generations, 1)
+    breeding = ea.Breeding(size=legs.size, elite=legs.elite, crossover=legs.config.crossover)
+    best = legs.points[0]
+    for (lo, hi), order in zip(pairwise(cuts), orders):
+        if hi - lo < 2:
+            continue
+        inner = legs.points[:, lo + 1:hi]
+        sigma = legs.config.mutation * 2 * np.hypot(*np.diff(best[lo:hi + 1], axis=0).T).sum() * shrink
+        ranks = np.empty(legs.size)
+        ranks[order] = np.arange(1, legs.size + 1)
+        parents = ea.stochastic_universal(ea.rank_scaling(ranks, breeding.n_parents), breeding.n_parents, legs.rng)
+        pairs = breeding.n_crossover
+        crossed = ea.scattered_crossover(inner[parents[0:2 * pairs:2]], inner[parents[1:2 * pairs:2]], legs.rng)
+        chosen = inner[parents[2 * pairs:]]
+        mutants = ea.gaussian_mutation(chosen, np.array([sigma, sigma]), legs.rng)
+        snap = (mutants != chosen).any(axis=-1) & (legs.rng.random(mutants.shape[:2]) < SNAP)
+        mutants[snap] = legs.corners.snap(mutants[snap])
+        children = legs.frame.clamp(np.concatenate([crossed, mutants]))
+        legs.points[:, lo + 1:hi] = np.concatenate([inner[order[:breeding.elite]], children])
+
+
+@pytest.mark.parametrize(("beta", "generation"), [(61, 0), (45, 3), (9, 7)])
+def test_breeding_all_legs_at_once_is_breeding_them_one_by_one(beta, generation):
+    import copy
+
+    free = np.ones((80, 120), dtype=bool)
+    free[20:60, 50:56] = False
+    route = np.array([[5.5, 40.5], [50.0, 15.0], [57.0, 15.0], [114.5, 40.5]])
+    legs = Legs(route, beta, free, PlannerConfig(), np.random.default_rng(4), generations=20)
+    legs.generation = generation
+    cuts = leg_cuts(beta, generation)
+    rng = np.random.default_rng(generation)
+    orders = [rng.permutation(legs.size) for _ in range(len(cuts) - 1)]
+    reference = copy.deepcopy(legs)
+    legs._breed(cuts, orders)
+    _breed_leg_by_leg(reference, cuts, orders)
+    assert np.array_equal(legs.points, reference.points)
+    assert legs.rng.random() == reference.rng.random()   # the same draws, in the same order

@@ -194,13 +194,15 @@ def test_the_farthest_chain_is_the_greedy_pull_asked_one_point_at_a_time(density
     free = random_grid(rng, (60, 80), density)
     field = clearance(free)
     cells = np.argwhere(free)[:, ::-1] + 0.5
-    for _ in range(12):
+    for case in range(12):
         points = cells[rng.integers(0, len(cells), int(rng.integers(2, 40)))].astype(np.float32)
+        lookahead = None if case % 2 else int(rng.integers(0, 6))   # at most that many beyond the next
         expected, anchor = [0], 0
         while anchor < len(points) - 1:
-            ahead = points[anchor + 1:]
-            seen = np.flatnonzero(segments_free(free, np.broadcast_to(points[anchor], ahead.shape), ahead, clearance=field))
+            ahead = points[anchor + 1:] if lookahead is None else points[anchor + 1:anchor + 2 + lookahead]
+            seen = np.flatnonzero(segments_free(free, np.broadcast_to(points[anchor], ahead.shape), ahead,
+                                                clearance=field))
             anchor = anchor + 1 + (int(seen[-1]) if len(seen) else 0)
             expected.append(anchor)
-        assert farthest_chain(free, points, clearance=field).tolist() == expected
+        assert farthest_chain(free, points, clearance=field, lookahead=lookahead).tolist() == expected
     assert farthest_chain(free, points[:1]).tolist() == [0]

@@ -75,9 +75,10 @@ def random_population(frame: Frame, size: int, beta: int, rng: np.random.Generat
 
 
 def rank_scaling(ranks: np.ndarray, n_parents: int) -> np.ndarray:
-    """MATLAB ``fitscalingrank``: expectation 1/sqrt(rank) (rank 1 = best), summing to ``n_parents``."""
+    """MATLAB ``fitscalingrank``: expectation 1/sqrt(rank) (rank 1 = best), summing to ``n_parents``
+    (along the last axis: one population a row)."""
     raw = 1.0 / np.sqrt(np.asarray(ranks, dtype=np.float64))
-    return raw * (n_parents / raw.sum())
+    return raw * (n_parents / raw.sum(axis=-1, keepdims=True))
 
 
 def stochastic_universal(expectation: np.ndarray, n_parents: int, rng: np.random.Generator) -> np.ndarray:
@@ -88,17 +89,31 @@ def stochastic_universal(expectation: np.ndarray, n_parents: int, rng: np.random
     """
     if n_parents == 0:
         return np.zeros(0, dtype=np.int64)
-    wheel = np.cumsum(expectation) / np.sum(expectation)
-    step = 1.0 / n_parents
-    pointers = rng.uniform(0.0, step) + step * np.arange(n_parents)
-    chosen = np.minimum(np.searchsorted(wheel, pointers, side="left"), len(wheel) - 1)
-    return chosen[rng.permutation(n_parents)]
+    return universal_pick(expectation, n_parents, *universal_draws(n_parents, rng))
+
+
+def universal_draws(n_parents: int, rng: np.random.Generator) -> tuple[float, np.ndarray]:
+    """What :func:`stochastic_universal` draws: the wheel's first pointer and the shuffle."""
+    return rng.uniform(0.0, 1.0 / n_parents), rng.permutation(n_parents)
+
+
+def universal_pick(expectation: np.ndarray, n_parents: int, first, shuffle: np.ndarray) -> np.ndarray:
+    """:func:`stochastic_universal` from its draws, for one wheel ``expectation`` (size,) or one a
+    row (..., size) with ``first`` (...) and ``shuffle`` (..., n_parents)."""
+    wheel = np.cumsum(expectation, axis=-1) / np.sum(expectation, axis=-1, keepdims=True)
+    pointers = np.asarray(first)[..., None] + 1.0 / n_parents * np.arange(n_parents)
+    before = (wheel[..., None, :] < pointers[..., :, None]).sum(axis=-1)   # searchsorted, side="left"
+    return np.take_along_axis(np.minimum(before, wheel.shape[-1] - 1), shuffle, axis=-1)
 
 
 def scattered_crossover(first: np.ndarray, second: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     """Each child point is the same-index point of ``first`` or ``second``, by a fair coin."""
-    mask = rng.random(first.shape[:2]) < 0.5
-    return np.where(mask[..., None], first, second)
+    return crossover_from(first, second, rng.random(first.shape[:2]))
+
+
+def crossover_from(first: np.ndarray, second: np.ndarray, coins: np.ndarray) -> np.ndarray:
+    """:func:`scattered_crossover` from its coins (children, points) in [0, 1)."""
+    return np.where((coins < 0.5)[..., None], first, second)
 
 
 def gaussian_mutation(parents: np.ndarray, sigma: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -107,10 +122,23 @@ def gaussian_mutation(parents: np.ndarray, sigma: np.ndarray, rng: np.random.Gen
     Each point moves with probability 1/2, and at least one point of every child moves, so a
     mutant never copies its parent while sigma > 0.
     """
-    count, beta = parents.shape[:2]
-    moves = rng.random((count, beta)) < 0.5
-    moves[np.arange(count), rng.integers(0, beta, size=count)] = True
-    step = rng.normal(size=parents.shape) * np.asarray(sigma, dtype=np.float64)
+    return mutation_from(parents, sigma, *mutation_draws(parents.shape, rng))
+
+
+def mutation_draws(shape, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """What :func:`gaussian_mutation` draws for parents of ``shape`` (count, beta, 2): a coin for
+    each point, the point that moves whatever the coins, the normal steps."""
+    count, beta = shape[:2]
+    return rng.random((count, beta)), rng.integers(0, beta, size=count), rng.normal(size=shape)
+
+
+def mutation_from(parents: np.ndarray, sigma: np.ndarray, coins: np.ndarray, forced: np.ndarray,
+            normal: np.ndarray) -> np.ndarray:
+    """:func:`gaussian_mutation` from its draws; leading axes before (count, beta, 2) are batches,
+    with ``sigma`` broadcast to them."""
+    moves = coins < 0.5
+    np.put_along_axis(moves, forced[..., None], True, axis=-1)
+    step = normal * np.asarray(sigma, dtype=np.float64)
     return parents + np.where(moves[..., None], step, 0.0)
 
 

@@ -28,8 +28,8 @@ def graph_points(population: np.ndarray, frame: ea.Frame, source, target) -> np.
 def edge_weights(visibility: np.ndarray, points: np.ndarray, monotone: bool) -> np.ndarray:
     """(P, N, N) float64: the length of each free edge, inf where blocked (or backward when
     ``monotone``: only edges i -> j with i < j in the sorted order)."""
-    exact = points.astype(np.float64)
-    lengths = np.hypot(*(exact[:, None, :, :] - exact[:, :, None, :]).transpose(3, 0, 1, 2))
+    x, y = points[..., 0].astype(np.float64), points[..., 1].astype(np.float64)
+    lengths = np.hypot(x[:, None, :] - x[:, :, None], y[:, None, :] - y[:, :, None])
     weights = np.where(np.isfinite(visibility), lengths, np.inf)
     if monotone:
         weights = np.where(np.triu(np.ones(weights.shape[1:], dtype=bool)), weights, np.inf)

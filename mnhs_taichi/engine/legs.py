@@ -39,7 +39,7 @@ from mnhs_taichi.geometry.polyline import arc_lengths, points_at
 from mnhs_taichi.maps.memo import per_grid
 from mnhs_taichi.engine.fitness import edge_weights
 from mnhs_taichi.search.batch import gaps as search_gaps
-from mnhs_taichi.search.batch import mnhs_batch
+from mnhs_taichi.search.batch import BatchResult, mnhs_batch
 
 LEG = 8               # waypoints between two anchors
 SHIFT = 3             # how far the cuts move each generation (coprime with LEG: every offset comes round)
@@ -183,13 +183,22 @@ class Legs:
             own = np.arange(lo, hi + 1)
             index[leg] = np.concatenate([np.full(n - len(own), lo), own])
         graphs = self.points[:, index].transpose(1, 0, 2, 3).reshape(n_legs * size, n, 2)
-        kernel_points = graphs.astype(np.float32)
+        # A leg's individuals converge, so many of its graphs are copies (some 30 % on a maze route):
+        # each distinct graph is looked at and searched once.
+        flat = np.ascontiguousarray(graphs.reshape(len(graphs), -1))
+        rows = flat.view(np.dtype((np.void, flat.itemsize * flat.shape[1]))).ravel()   # each graph's bytes
+        _, first, copy_of = np.unique(rows, return_index=True, return_inverse=True)
+        distinct = graphs[first]
+        kernel_points = distinct.astype(np.float32)
         visibility = sight.pairs(kernel_points)
         t1 = clock()
         weights = edge_weights(visibility, kernel_points, monotone=False)
-        found = mnhs_batch(weights, graphs, 0, n - 1, alpha=alpha, stop=stop)
+        found = mnhs_batch(weights, distinct, 0, n - 1, alpha=alpha, stop=stop)
+        gaps = search_gaps(weights, distinct, found)[copy_of].reshape(n_legs, size)
+        found = BatchResult(found.cost[copy_of], found.parent[copy_of], found.reached[copy_of], found.source,
+                            found.target)
+        weights = weights[copy_of]
         cost = found.cost.reshape(n_legs, size)
-        gaps = search_gaps(weights, graphs, found).reshape(n_legs, size)
         orders = [np.lexsort((np.where(np.isfinite(c), c, g), ~np.isfinite(c))) for c, g in zip(cost, gaps)]
         winners = np.array([order[0] for order in orders])
         t2 = clock()
@@ -225,28 +234,49 @@ class Legs:
 
     def _breed(self, cuts: np.ndarray, orders: list[np.ndarray]) -> None:
         """Each leg's inner waypoints bred from that leg's ranking (elites first, so row 0 stays the
-        best route)."""
+        best route). The random draws are made leg by leg in the operators' order, the arithmetic
+        for all legs of one length at once (the same numbers as leg by leg)."""
         shrink = 1.0 - self.generation / max(self.generations, 1)
         breeding = ea.Breeding(size=self.size, elite=self.elite, crossover=self.config.crossover)
+        pairs, n_parents = breeding.n_crossover, breeding.n_parents
+        legs = [(lo, hi, order) for (lo, hi), order in zip(pairwise(cuts), orders) if hi - lo >= 2]
+        draws = []
+        for lo, hi, _ in legs:
+            width = hi - lo - 1
+            draws.append((*ea.universal_draws(n_parents, self.rng), self.rng.random((pairs, width)),
+                          *ea.mutation_draws((self.size - self.elite - pairs, width, 2), self.rng),
+                          self.rng.random((self.size - self.elite - pairs, width))))
+        by_width: dict[int, list[int]] = {}
+        for k, (lo, hi, _) in enumerate(legs):
+            by_width.setdefault(hi - lo - 1, []).append(k)
+        for width, group in by_width.items():
+            self._breed_legs([legs[k] for k in group], [draws[k] for k in group], width, shrink, breeding)
+
+    def _breed_legs(self, legs, draws, width: int, shrink: float, breeding: ea.Breeding) -> None:
+        """:meth:`_breed` for legs of ``width`` inner waypoints each, with their draws."""
+        pairs, n_parents = breeding.n_crossover, breeding.n_parents
+        first, shuffle, coins, move_coins, forced, normal, snap_coins = (np.stack(d) for d in zip(*draws))
+        los = np.array([lo for lo, _, _ in legs])
+        columns = los[:, None] + 1 + np.arange(width)                     # (L, width)
+        inner = self.points[:, columns].transpose(1, 0, 2, 3)              # (L, size, width, 2)
         best = self.points[0]
-        for (lo, hi), order in zip(pairwise(cuts), orders):
-            if hi - lo < 2:
-                continue
-            inner = self.points[:, lo + 1:hi]
-            span = np.hypot(*np.diff(best[lo:hi + 1], axis=0).T).sum()
-            sigma = self.config.mutation * 2 * span * shrink
-            ranks = np.empty(self.size)
-            ranks[order] = np.arange(1, self.size + 1)
-            parents = ea.stochastic_universal(ea.rank_scaling(ranks, breeding.n_parents), breeding.n_parents,
-                                              self.rng)
-            pairs = breeding.n_crossover
-            crossed = ea.scattered_crossover(inner[parents[0:2 * pairs:2]], inner[parents[1:2 * pairs:2]], self.rng)
-            chosen = inner[parents[2 * pairs:]]
-            mutants = ea.gaussian_mutation(chosen, np.array([sigma, sigma]), self.rng)
-            snap = (mutants != chosen).any(axis=-1) & (self.rng.random(mutants.shape[:2]) < SNAP)
-            mutants[snap] = self.corners.snap(mutants[snap])
-            children = self.frame.clamp(np.concatenate([crossed, mutants]))
-            self.points[:, lo + 1:hi] = np.concatenate([inner[order[:breeding.elite]], children])
+        steps = np.diff(best[los[:, None] + np.arange(width + 2)], axis=1)   # anchor to anchor, best route
+        spans = np.hypot(steps[..., 0], steps[..., 1]).sum(axis=1)
+        sigma = (self.config.mutation * 2 * spans * shrink)[:, None, None, None]
+        order = np.stack([o for _, _, o in legs])
+        ranks = np.empty(order.shape)
+        np.put_along_axis(ranks, order, np.arange(1, self.size + 1, dtype=np.float64)[None], axis=1)
+        parents = ea.universal_pick(ea.rank_scaling(ranks, n_parents), n_parents, first, shuffle)
+        pick = np.arange(len(legs))[:, None]
+        crossed = ea.crossover_from(inner[pick, parents[:, 0:2 * pairs:2]],
+                                    inner[pick, parents[:, 1:2 * pairs:2]], coins)
+        chosen = inner[pick, parents[:, 2 * pairs:]]
+        mutants = ea.mutation_from(chosen, sigma, move_coins, forced, normal)
+        snap = (mutants != chosen).any(axis=-1) & (snap_coins < SNAP)
+        mutants[snap] = self.corners.snap(mutants[snap])
+        children = self.frame.clamp(np.concatenate([crossed, mutants], axis=1))
+        bred = np.concatenate([inner[pick, order[:, :breeding.elite]], children], axis=1)   # (L, size, w, 2)
+        self.points[:, columns] = bred.transpose(1, 0, 2, 3)
 
 
 def leg_generations(config) -> int:

@@ -44,11 +44,12 @@ def shortcut(sight: Sight, path: np.ndarray, lookahead: int = _LOOKAHEAD) -> np.
 
     The kernel looks at the windows of ``_BLOCK`` waypoints from the walk's anchor in one launch (a
     maze route's thousand waypoints would be a thousand launches one by one), and again from where
-    the walk leaves them: the same questions as one anchor at a time, far fewer launches."""
+    the walk leaves them: the same questions as one anchor at a time, far fewer launches. A backend
+    with ``farthest_chain`` pulls the whole string in one call first; its skips are confirmed at once,
+    and the windows take over from the first one float64 refuses."""
+    kept, i = _pulled(sight, path, lookahead)
     offsets = np.arange(2, lookahead + 2)
     reach, first = np.zeros(0, dtype=np.int64), 0
-    kept = [0]
-    i = 0
     while i < len(path) - 1:
         if not first <= i < first + len(reach):
             first, anchors = i, np.arange(i, min(i + _BLOCK, len(path)))
@@ -68,6 +69,20 @@ def shortcut(sight: Sight, path: np.ndarray, lookahead: int = _LOOKAHEAD) -> np.
         kept.append(j)
         i = j
     return path[kept]
+
+
+def _pulled(sight: Sight, path: np.ndarray, lookahead: int) -> tuple[list[int], int]:
+    """The start of :func:`shortcut`'s walk: the waypoints kept so far and the one it is at. From a
+    backend's one-call pull, every step up to the first skip the float64 check refuses (each step is
+    the farthest waypoint in sight, so the windows would have taken it too)."""
+    pull = getattr(sight, "farthest_chain", None)
+    if pull is None or len(path) < 3:
+        return [0], 0
+    chain = pull(path, lookahead)
+    skips = np.flatnonzero(np.diff(chain) > 1)
+    wrong = skips[segments_blocked(sight.free, path[chain[skips]], path[chain[skips + 1]])]
+    stop = int(wrong[0]) if len(wrong) else len(chain) - 1
+    return chain[:stop + 1].tolist(), int(chain[stop])
 
 
 def _confirmed(free, ok: np.ndarray, owners: np.ndarray, rows: int, segments) -> np.ndarray:
@@ -133,36 +148,37 @@ def _corner_table(free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return (toward != 0).any(axis=-1), -toward.astype(np.float64)
 
 
-def _corners_near(table, shape, p: np.ndarray) -> np.ndarray:
-    """Convex obstacle corners (lattice points with one blocked cell of four) within a few px of p,
-    each offset diagonally away from its blocked cell (``table``: :func:`_corner_table`)."""
+def _corners_near(table, shape, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Convex obstacle corners (lattice points with one blocked cell of four) within a few px of
+    each of ``points`` (K, 2), each offset diagonally away from its blocked cell (``table``:
+    :func:`_corner_table`): ``(owners (M,), corners (M, 2))``, each point's in its window's row-major
+    order."""
     height, width = shape
-    cx, cy = int(round(p[0])), int(round(p[1]))
-    x0, x1 = max(1, cx - _CORNER_RADIUS), min(width - 1, cx + _CORNER_RADIUS) + 1
-    y0, y1 = max(1, cy - _CORNER_RADIUS), min(height - 1, cy + _CORNER_RADIUS) + 1
-    if x0 >= x1 or y0 >= y1:
-        return np.zeros((0, 2))
-    convex, away = table[0][y0 - 1:y1 - 1, x0 - 1:x1 - 1], table[1][y0 - 1:y1 - 1, x0 - 1:x1 - 1]
-    rows, cols = np.nonzero(convex)   # row-major, as the window's points are
-    return np.stack([cols + x0, rows + y0], axis=-1).astype(np.float64) + CORNER_OFFSET * away[rows, cols]
+    centre = np.rint(points).astype(np.int64)
+    reach = np.arange(-_CORNER_RADIUS, _CORNER_RADIUS + 1)
+    x = centre[:, :1, None] + reach[None, None, :]            # (K, 1, w)
+    y = centre[:, 1:, None] + reach[None, :, None]            # (K, w, 1)
+    inside = (x >= 1) & (x <= width - 1) & (y >= 1) & (y <= height - 1)
+    x, y = np.broadcast_arrays(np.clip(x, 1, width - 1), np.clip(y, 1, height - 1))
+    owners, row, col = np.nonzero(inside & table[0][y - 1, x - 1])
+    cx, cy = x[owners, row, col], y[owners, row, col]
+    corners = np.stack([cx, cy], axis=-1).astype(np.float64) + CORNER_OFFSET * table[1][cy - 1, cx - 1]
+    return owners, corners
 
 
 def _snap_all(sight: Sight, path: np.ndarray, inner: np.ndarray, table) -> None:
-    """Move path[i] onto the nearby offset corner that shortens a-p-b most, in place."""
-    owners, candidates = [], []
-    for n, i in enumerate(inner):
-        corners = _corners_near(table, sight.free.shape, path[i])
-        a, b = path[i - 1], path[i + 1]
-        current = np.hypot(*(path[i] - a)) + np.hypot(*(b - path[i]))
-        lengths = np.hypot(*(corners - a).T) + np.hypot(*(b - corners).T)
-        order = np.argsort(lengths)
-        better = corners[order][lengths[order] < current - 1e-12]
-        owners.extend([n] * len(better))
-        candidates.extend(better)
-    if not candidates:
+    """Move path[i] onto the nearby offset corner that shortens a-p-b most, in place (the shortest
+    of each point's corners tried first, ties in window order)."""
+    owners, corners = _corners_near(table, sight.free.shape, path[inner])
+    p, a, b = path[inner], path[inner - 1], path[inner + 1]
+    current = np.hypot(*(p - a).T) + np.hypot(*(b - p).T)
+    lengths = np.hypot(*(corners - a[owners]).T) + np.hypot(*(b[owners] - corners).T)
+    order = np.lexsort((lengths, owners))
+    owners, q, lengths = owners[order], corners[order], lengths[order]
+    better = lengths < current[owners] - 1e-12
+    owners, q = owners[better], q[better]
+    if not len(q):
         return
-    owners = np.asarray(owners)
-    q = np.asarray(candidates)
     a, b = path[inner[owners] - 1], path[inner[owners] + 1]
     ok = sight.segments(a, q) & sight.segments(q, b)
     choice = _confirmed(sight.free, ok, owners, len(inner), lambda idx: [(a[idx], q[idx]), (q[idx], b[idx])])

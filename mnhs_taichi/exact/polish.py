@@ -15,6 +15,7 @@ import cv2
 import numpy as np
 
 from mnhs_taichi.exact.corners import CornerGraph, clear_of_corners, shortest_path
+from mnhs_taichi.exact.taut import taut_optimum
 from mnhs_taichi.geometry import path_length
 from mnhs_taichi.runtime import supports_int64
 from mnhs_taichi.search.core import SearchInterrupted
@@ -43,8 +44,10 @@ def band_polish(problem, path: np.ndarray, accept, width: float, should_stop=Non
     cv2.polylines(band, [centre], False, 1, thickness=2 * int(np.ceil(width)) + 1, lineType=cv2.LINE_8, shift=_SUBPIXEL)
     free = problem.grown[low[1]:high[1], low[0]:high[0]] & (band > 0)
     graph = CornerGraph(free)
+    found = taut_optimum(graph, local)   # a band without holes: the path pulled taut is its optimum
     try:
-        vertices, length, _ = shortest_path(free, local[0], local[-1], should_stop, graph, under=path_length(path))
+        vertices, length = found if found is not None else shortest_path(
+            free, local[0], local[-1], should_stop, graph, under=path_length(path))[:2]
     except SearchInterrupted:
         return path
     if not len(vertices) or length >= path_length(path):

@@ -111,7 +111,9 @@ def gaps(weights: np.ndarray, coords: np.ndarray, found: BatchResult) -> np.ndar
     if len(lost):
         points = np.asarray(coords, dtype=np.float64)[lost]
         back = mnhs_batch(np.asarray(weights)[lost].transpose(0, 2, 1), points, found.target, found.source, alpha=1)
-        dist = np.hypot(*(points[:, :, None] - points[:, None]).transpose(3, 0, 1, 2))
-        pair = found.reached[lost][:, :, None] & back.reached[:, None, :]
-        out[lost] = np.min(np.where(pair, dist, np.inf), axis=(1, 2))
+        # Every lost graph has a pair (its source reaches itself, its goal reaches itself): the
+        # distances of the pairs only, each graph's least.
+        b, i, j = np.nonzero(found.reached[lost][:, :, None] & back.reached[:, None, :])
+        dist = np.hypot(points[b, i, 0] - points[b, j, 0], points[b, i, 1] - points[b, j, 1])
+        out[lost] = np.minimum.reduceat(dist, np.searchsorted(b, np.arange(len(lost))))
     return out
