@@ -136,3 +136,27 @@ def test_the_check_stops_when_asked_and_says_how_far_it_got():
         contacts(trajectory, 1.0, [disc_at(100, 50, 3.0)], should_stop=lambda: polls.append(1) or len(polls) > 2)
     assert stopped.value.until == pytest.approx(trajectory[2 * POLL_TICKS, 0])
     assert stopped.value.found == []   # the disc at x = 100 lies beyond the ticks checked
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_broad_phase_drops_only_boxes_that_cannot_be_met(seed):
+    """``box_entry`` on a crowd (its broad phase drops the rows whose motion misses the box grown by
+    the radius) against the same rows asked one at a time (no broad phase): the same first time,
+    to the bit, also where the disc only touches or ends a piece on a box's edge."""
+    from mnhs_taichi.sim.collision import box_entry
+
+    rng = np.random.default_rng(seed)
+    count = 400
+    r0 = rng.uniform(-60, 60, (count, 2))
+    half = np.where(rng.random((count, 1)) < 0.5, 0.0, rng.uniform(0, 6, (count, 2)))
+    radius = rng.uniform(0.5, 5, count)
+    v = rng.uniform(-40, 40, (count, 2))
+    r0[:20] = np.stack([half[:20, 0] + radius[:20], rng.uniform(-3, 3, 20)], axis=1)   # on the edge
+    v[:20, 0] = np.abs(v[:20, 0])                                                       # and leaving
+    for duration in (0.0, 0.3, 1.0, 4.0):
+        one_by_one = min(box_entry(r0[k:k + 1], v[k], half[k:k + 1], radius[k], duration) for k in range(count))
+        assert box_entry(r0, v, half, radius, duration) == one_by_one
+        hit = int(np.argmin([box_entry(r0[k:k + 1], v[k], half[k:k + 1], radius[k], 1.0) for k in range(count)]))
+        keep = np.arange(count) != hit
+        assert box_entry(r0[keep], v[keep], half[keep], radius[keep], duration) == min(
+            box_entry(r0[k:k + 1], v[k], half[k:k + 1], radius[k], duration) for k in np.flatnonzero(keep))

@@ -371,3 +371,25 @@ def test_the_traffic_table_is_what_sensing_says_at_every_tick():
         for name in ("centre", "velocity", "half", "rho", "speed"):
             assert np.array_equal(getattr(table, name), getattr(sensed, name)), (tick, name)
     assert np.array_equal(Traffic([], 0.1).at(5).centre, np.zeros((0, 2)))
+
+
+def test_detours_in_a_crowd_are_the_nearest_zones_the_plan_comes_near():
+    """``detours`` (zones far from the plan's box dropped first) against the rule applied to every
+    zone one at a time: the same detours, in the same order."""
+    from mnhs_taichi.geometry.polyline import nearest_segment
+
+    rng = np.random.default_rng(5)
+    plan = np.cumsum(rng.uniform(5, 40, (8, 2)), axis=0)
+    crowd = [disc([list(rng.uniform(0, 300, 2))], 0.0, float(rng.uniform(1, 6))) for _ in range(300)]
+    zone = zones(sense(crowd, 0.0), 0.25, MARGIN)
+    expected = []
+    reaches = zone.rho + 3.0 + np.hypot(*zone.half.T) + 2.0
+    for k in np.argsort(np.hypot(*(zone.centre - plan[0]).T)):
+        i, gap = nearest_segment(plan, zone.centre[k])
+        if gap < reaches[k] and len(expected) < 4:
+            expected.append((k, i))
+    ways = detours(plan, zone, radius=3.0)
+    assert len(ways) == len(expected) == 4
+    for way, (k, i) in zip(ways, expected, strict=True):
+        assert np.array_equal(way[:i + 1], plan[:i + 1]) and np.array_equal(way[i + 5:], plan[i + 1:])
+        assert np.all(np.hypot(*(way[i + 1:i + 5] - zone.centre[k]).T) > zone.rho[k])

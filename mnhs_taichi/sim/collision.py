@@ -21,6 +21,9 @@ import numpy as np
 from mnhs_taichi.sim.scenario import Obstacle
 
 
+_BROAD = 16   # boxes from which box_entry first drops the rows that cannot be met
+
+
 @dataclass(frozen=True)
 class Contact:
     """The first moment ``time`` s of an overlap, with ``what``: "obstacle k" or "map"."""
@@ -81,6 +84,16 @@ def box_entry(r0: np.ndarray, v: np.ndarray, half: np.ndarray, radius, duration:
     half = np.asarray(half, dtype=np.float64).reshape(-1, 2)
     v = np.broadcast_to(np.asarray(v, dtype=np.float64), r0.shape)
     rho = np.broadcast_to(np.asarray(radius, dtype=np.float64), (len(r0),))
+    if len(r0) > _BROAD and math.isfinite(duration):
+        # Broad phase: every part below lies inside the box grown by the radius, so a row whose
+        # motion's bounding box misses that box (with a margin far beyond rounding) cannot enter.
+        end = r0 + v * max(duration, 0.0)
+        reach = half + rho[:, None]
+        slack = 1e-9 * (1.0 + np.abs(r0) + np.abs(end) + reach)
+        near = ((np.minimum(r0, end) < reach + slack) & (np.maximum(r0, end) > -reach - slack)).all(axis=1)
+        if not near.any():
+            return math.inf
+        r0, v, half, rho = r0[near], v[near], half[near], rho[near]
     zero = np.zeros(len(r0))
     parts = [_slab(r0, v, half + np.stack([rho, zero], axis=1)), _slab(r0, v, half + np.stack([zero, rho], axis=1))]
     if np.any(rho > 0):

@@ -41,13 +41,18 @@ def detours(plan: np.ndarray, zone: Sensed, radius: float, most: int = SimConfig
     out = []
     if not len(zone) or len(plan) < 2:
         return out
-    nearest, gaps = nearest_segments(plan, zone.centre)
     reaches = zone.rho + radius + np.hypot(*zone.half.T) + 2.0
-    for k in np.argsort(np.hypot(*(zone.centre - plan[0]).T)):
+    order = np.argsort(np.hypot(*(zone.centre - plan[0]).T))
+    # Only zones that reach the plan's bounding box (with a margin beyond rounding) can come within
+    # reach of the plan: the others are passed over below anyway.
+    outside = np.maximum(np.maximum(plan.min(axis=0) - zone.centre, zone.centre - plan.max(axis=0)), 0.0)
+    order = order[(np.hypot(*outside.T) < reaches + 1e-6)[order]]
+    nearest, gaps = nearest_segments(plan, zone.centre[order])
+    for k, i, gap in zip(order.tolist(), nearest.tolist(), gaps.tolist()):
         if len(out) == most:
             break
-        reach, i = float(reaches[k]), int(nearest[k])
-        if gaps[k] >= reach:
+        reach = float(reaches[k])
+        if gap >= reach:
             continue
         piece = plan[i + 1] - plan[i]
         along_piece = piece / math.sqrt(max(float(piece @ piece), 1e-12))
