@@ -133,7 +133,7 @@ def mutation_draws(shape, rng: np.random.Generator) -> tuple[np.ndarray, np.ndar
 
 
 def mutation_from(parents: np.ndarray, sigma: np.ndarray, coins: np.ndarray, forced: np.ndarray,
-            normal: np.ndarray) -> np.ndarray:
+                  normal: np.ndarray) -> np.ndarray:
     """:func:`gaussian_mutation` from its draws; leading axes before (count, beta, 2) are batches,
     with ``sigma`` broadcast to them."""
     moves = coins < 0.5
