@@ -34,6 +34,21 @@ class Sight(Protocol):
     def segments(self, a: np.ndarray, b: np.ndarray) -> np.ndarray: ...
 
 
+def confirmed_chain(sight, points: np.ndarray, lookahead: int | None = None) -> tuple[list[int], int]:
+    """The start of a greedy string pull of ``points`` (K, 2) px that the float64 check has passed:
+    ``(indices kept, the index it is at)``. From a backend's one-call ``farthest_chain`` (at most
+    ``lookahead`` beyond the next), every step up to the first skip ``segments_blocked`` refuses on
+    ``sight.free``; ``([0], 0)`` for a backend without one. The caller pulls on from there."""
+    pull = getattr(sight, "farthest_chain", None)
+    if pull is None:
+        return [0], 0
+    chain = pull(points, lookahead)
+    skips = np.flatnonzero(np.diff(chain) > 1)
+    wrong = skips[segments_blocked(sight.free, points[chain[skips]], points[chain[skips + 1]])]
+    stop = int(wrong[0]) if len(wrong) else len(chain) - 1
+    return chain[:stop + 1].tolist(), int(chain[stop])
+
+
 def sight_factory(sight=None) -> Callable:
     """The line-of-sight seam: a function ``problem -> backend`` for whatever a caller handed in.
 

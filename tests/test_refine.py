@@ -4,10 +4,10 @@ rectangle oracle's exact optimum."""
 import numpy as np
 import pytest
 
-from mnhs_taichi.engine.refine import _pulled, refine, shortcut
+from mnhs_taichi.engine.refine import refine, shortcut
 from mnhs_taichi.geometry import path_length, validate_path
 from mnhs_taichi.oracles.rectangles import any_angle_optimum
-from mnhs_taichi.sight import TaichiSight
+from mnhs_taichi.sight import TaichiSight, confirmed_chain
 
 
 def rooms() -> np.ndarray:
@@ -74,6 +74,6 @@ def test_the_one_launch_shortcut_is_the_windowed_one(taichi_cpu, density):
     for lookahead in (128, 5):
         assert np.array_equal(shortcut(sight, path, lookahead), shortcut(_Windows(sight), path, lookahead))
     lenient = _Lenient(free, TaichiSight(free | (rng.random(free.shape) < 0.5)))
-    assert _pulled(lenient, path, 128)[1] < len(path) - 1   # the chain has a skip float64 refuses
+    assert confirmed_chain(lenient, path, 128)[1] < len(path) - 1   # the chain has a skip float64 refuses
     tight = shortcut(lenient, path)
     assert np.array_equal(tight, shortcut(_Windows(lenient), path)) and validate_path(free, tight)

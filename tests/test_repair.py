@@ -192,7 +192,9 @@ def test_taut_is_the_greedy_pull_and_its_exact_check_is_obeyed(monkeypatch, refu
     dense = mnhs_grid(problem.grown, (10, 70), (110, 10), alpha=1).path.astype(np.float64) + 0.5   # every cell
     refused = []
     if refuse_first:
-        exact = repair_module.segments_blocked
+        import mnhs_taichi.sight as sight_module   # where the pull's steps are checked exactly
+
+        exact = sight_module.segments_blocked
 
         def refusing(grid, a, b):
             blocked = exact(grid, a, b)
@@ -202,7 +204,7 @@ def test_taut_is_the_greedy_pull_and_its_exact_check_is_obeyed(monkeypatch, refu
                 blocked[0] = True   # the launch's first long step, refused
             return blocked
 
-        monkeypatch.setattr(repair_module, "segments_blocked", refusing)
+        monkeypatch.setattr(sight_module, "segments_blocked", refusing)
     pulled = repair_module.taut(problem, dense)
     assert np.array_equal(pulled, greedy_taut(problem, dense)) and len(pulled) < len(dense) / 3
     assert bool(refused) == refuse_first and problem.accepts(pulled)

@@ -17,7 +17,7 @@ pytestmark = pytest.mark.usefixtures("taichi_cpu")
 
 
 def padded(free: np.ndarray) -> np.ndarray:
-    return np.pad(free, 1, constant_values=False).astype(np.uint8)
+    return CornerGraph(free).grid   # the map padded with obstacle, 1 = free
 
 
 def test_holes_are_obstacles_the_free_space_goes_round():

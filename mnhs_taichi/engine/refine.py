@@ -22,7 +22,7 @@ import numpy as np
 from mnhs_taichi.geometry import path_length, segments_blocked
 from mnhs_taichi.maps.grid import convex_corners
 from mnhs_taichi.maps.memo import per_grid
-from mnhs_taichi.sight import Sight
+from mnhs_taichi.sight import Sight, confirmed_chain
 
 # px off the corner. Small, since a maze path bends at a thousand corners and each costs up to
 # 2 x this (2e-3 left maze512-1-0 at 1.0009 x the optimum, 1e-4 at 1.00005); not smaller, since the
@@ -47,7 +47,7 @@ def shortcut(sight: Sight, path: np.ndarray, lookahead: int = _LOOKAHEAD) -> np.
     the walk leaves them: the same questions as one anchor at a time, far fewer launches. A backend
     with ``farthest_chain`` pulls the whole string in one call first; its skips are confirmed at once,
     and the windows take over from the first one float64 refuses."""
-    kept, i = _pulled(sight, path, lookahead)
+    kept, i = confirmed_chain(sight, path, lookahead)
     offsets = np.arange(2, lookahead + 2)
     reach, first = np.zeros(0, dtype=np.int64), 0
     while i < len(path) - 1:
@@ -69,20 +69,6 @@ def shortcut(sight: Sight, path: np.ndarray, lookahead: int = _LOOKAHEAD) -> np.
         kept.append(j)
         i = j
     return path[kept]
-
-
-def _pulled(sight: Sight, path: np.ndarray, lookahead: int) -> tuple[list[int], int]:
-    """The start of :func:`shortcut`'s walk: the waypoints kept so far and the one it is at. From a
-    backend's one-call pull, every step up to the first skip the float64 check refuses (each step is
-    the farthest waypoint in sight, so the windows would have taken it too)."""
-    pull = getattr(sight, "farthest_chain", None)
-    if pull is None or len(path) < 3:
-        return [0], 0
-    chain = pull(path, lookahead)
-    skips = np.flatnonzero(np.diff(chain) > 1)
-    wrong = skips[segments_blocked(sight.free, path[chain[skips]], path[chain[skips + 1]])]
-    stop = int(wrong[0]) if len(wrong) else len(chain) - 1
-    return chain[:stop + 1].tolist(), int(chain[stop])
 
 
 def _confirmed(free, ok: np.ndarray, owners: np.ndarray, rows: int, segments) -> np.ndarray:

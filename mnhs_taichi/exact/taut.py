@@ -30,9 +30,10 @@ def simply_connected(grid: np.ndarray) -> bool:
 
 
 def _pulled(kernel, graph, points: np.ndarray, window: int = 8) -> np.ndarray | None:
-    """The doubled ``points`` (K, 2) pulled taut greedily: from each kept point the farthest later
-    point it sees. Each point asks its next ``window`` in one launch for all; a point that sees all it
-    asked asks as many again beyond them. None if a step is blocked."""
+    """The doubled ``points`` (K, 2) pulled greedily: from each kept point the farthest later point
+    it sees of those it asked. Each point asks its next ``window`` in one launch for all; a point that
+    sees all it asked asks as many again beyond them. None where a kept point sees none of them (the
+    result need not be taut: :func:`is_taut` decides)."""
     k = len(points)
     farthest = np.zeros(k, dtype=np.int64)   # the farthest offset each point sees, 0: none
     asked = np.zeros(k, dtype=np.int64)      # how many offsets each point has asked

@@ -13,7 +13,7 @@ from mnhs_taichi.geometry import segments_blocked, validate_path
 from mnhs_taichi.geometry.polyline import nearest_segment
 from mnhs_taichi.engine.seeding import coarse_grid
 from mnhs_taichi.search.mnhs import mnhs_grid
-from mnhs_taichi.sight import TaichiSight
+from mnhs_taichi.sight import TaichiSight, confirmed_chain
 
 MARGINS = (24.0, 96.0)   # px around the blocked stretch, before the whole map
 COARSE = 4               # px a cell of the first search in each box
@@ -117,13 +117,12 @@ def taut(problem, points: np.ndarray) -> np.ndarray:
     point looks from the last point back); its steps are then checked exactly at once, and from the
     first that fails, each kept point's later points go to the kernel in one launch, the farthest
     seen first until one passes."""
-    sight = TaichiSight.for_problem(problem)
-    chain = sight.farthest_chain(points)
-    skips = np.flatnonzero(np.diff(chain) > 1)
-    wrong = skips[segments_blocked(problem.grown, points[chain[skips]], points[chain[skips + 1]])]
-    if not len(wrong):
+    sight = TaichiSight.for_problem(problem)   # its grid is the problem's grown one
+    chain, anchor = confirmed_chain(sight, points)
+    last = len(points) - 1
+    if anchor == last:
         return points[chain]
-    kept, anchor, last = list(points[chain[:wrong[0] + 1]]), int(chain[wrong[0]]), len(points) - 1
+    kept = list(points[chain])
     while anchor < last:
         ahead = points[anchor + 1:]
         seen = np.flatnonzero(sight.segments(np.broadcast_to(points[anchor], ahead.shape), ahead))
