@@ -231,35 +231,44 @@ def expand(grid, clearance, nodes, tiles, state, tile_h, batch, hits, steps, goa
     return found[order, 0], found[order, 1], lengths[order]
 
 
+@ti.func
+def _breadth_first(cells: ti.types.ndarray(dtype=ti.u8, ndim=1),
+                   queue: ti.types.ndarray(dtype=ti.i32, ndim=2),
+                   steps: ti.types.ndarray(dtype=ti.i32, ndim=2), which: ti.template(), source: ti.i32,
+                   width: ti.i32, moves: ti.template()):
+    steps[which, source] = 0
+    queue[which, 0] = source
+    head = 0
+    tail = 1
+    while head < tail:
+        node = queue[which, head]
+        head += 1
+        for k in ti.static(moves):   # k = 3 (dr + 1) + dc + 1 of the move (dr, dc)
+            nb = node + (k // 3 - 1) * width + k % 3 - 1
+            if cells[nb] == 1 and steps[which, nb] < 0:   # the padding is obstacle: never off the grid
+                steps[which, nb] = steps[which, node] + 1
+                queue[which, tail] = nb
+                tail += 1
+
+
 @ti.kernel
-def _kernel_steps(grid: ti.types.ndarray(dtype=ti.u8, ndim=2), queue: ti.types.ndarray(dtype=ti.i32, ndim=1),
-                  steps: ti.types.ndarray(dtype=ti.i32, ndim=2), source_row: ti.i32, source_col: ti.i32):
-    # Breadth first from the source cell over the free cells, 8 moves of one step each, diagonal
-    # ones even between two obstacle cells (a lower bound needs no more than that); -1: not reached.
-    ti.loop_config(serialize=True)
-    for _ in range(1):
-        width = grid.shape[1]
-        steps[source_row, source_col] = 0
-        queue[0] = source_row * width + source_col
-        head = 0
-        tail = 1
-        while head < tail:
-            row = queue[head] // width
-            col = queue[head] % width
-            head += 1
-            for k in range(9):
-                r = row + k // 3 - 1
-                c = col + k % 3 - 1
-                if grid[r, c] == 1 and steps[r, c] < 0:   # the padding is obstacle: never off the grid
-                    steps[r, c] = steps[row, col] + 1
-                    queue[tail] = r * width + c
-                    tail += 1
+def _kernel_steps(cells: ti.types.ndarray(dtype=ti.u8, ndim=1),
+                  queue: ti.types.ndarray(dtype=ti.i32, ndim=2),
+                  steps: ti.types.ndarray(dtype=ti.i32, ndim=2), source: ti.i32, width: ti.i32):
+    # Two breadth-first searches from the source cell over the free cells (flat, rows ``width``
+    # long): steps[0] with the 8 moves of one step each, diagonal ones even between two obstacle
+    # cells (a lower bound needs no more than that), steps[1] with the 4 straight ones; -1: not reached.
+    _breadth_first(cells, queue, steps, 0, source, width, (0, 1, 2, 3, 5, 6, 7, 8))
+    _breadth_first(cells, queue, steps, 1, source, width, (1, 3, 5, 7))
 
 
 def steps_from(grid: np.ndarray, cell) -> np.ndarray:
-    """(H, W) int32: the fewest 8-moves from padded cell ``cell`` (row, col) to each free cell of the
-    padded ``grid`` (1 = free), -1 where it cannot go (``mnhs_taichi/exact/corners.py``'s bound)."""
+    """(2, H, W) int32: the fewest 8-moves ([0]) and 4-moves ([1]) from padded cell ``cell``
+    (row, col) to each free cell of the padded ``grid`` (1 = free), -1 where it cannot go
+    (``mnhs_taichi/exact/bounds.py``'s bound)."""
     _require_runtime()
-    steps = np.full(grid.shape, -1, dtype=np.int32)
-    _kernel_steps(grid, np.zeros(grid.size, dtype=np.int32), steps, int(cell[0]), int(cell[1]))
-    return steps
+    steps = np.full((2, grid.size), -1, dtype=np.int32)
+    cells = np.ascontiguousarray(grid, dtype=np.uint8).reshape(-1)
+    source = int(cell[0]) * grid.shape[1] + int(cell[1])
+    _kernel_steps(cells, np.zeros((2, grid.size), dtype=np.int32), steps, source, int(grid.shape[1]))
+    return steps.reshape(2, *grid.shape)

@@ -209,7 +209,7 @@ def test_a_batch_with_more_edges_than_room_is_split(taichi_cpu, monkeypatch):
         return found
 
     monkeypatch.setattr(exact, "HIT_CAPACITY", 1)   # room for one node's edges only
-    monkeypatch.setattr(exact, "pulled_grid_length", lambda *args: math.inf)   # no bound: a wide search
+    monkeypatch.setattr(exact, "grid_route", lambda *args: None)   # no bound: a wide search
     monkeypatch.setattr(corners, "expand", counting)
     result = plan(free, (0, 0), (79, 59), EXACT)
     assert any(overflows)
@@ -218,7 +218,7 @@ def test_a_batch_with_more_edges_than_room_is_split(taichi_cpu, monkeypatch):
 
 def test_the_grid_bounds_hold_the_optimum_between_them(taichi_cpu):
     from kernels import corners
-    from mnhs_taichi.exact.bounds import grid_bound, pulled_grid_length
+    from mnhs_taichi.exact.bounds import grid_bound, grid_route
     from mnhs_taichi.exact.corners import CornerGraph
 
     rng = np.random.default_rng(3)
@@ -240,10 +240,11 @@ def test_the_grid_bounds_hold_the_optimum_between_them(taichi_cpu):
             centre = (col + 0.5, row + 0.5)
             optimum = any_angle_optimum(free, centre, np.add(goal, 0.5))
             lower = grid_bound(corners, graph.grid, graph.doubled([centre]), target)[0]
-            upper = pulled_grid_length(graph, free, centre, np.add(goal, 0.5))
+            route = grid_route(graph, free, centre, np.add(goal, 0.5))
             if math.isinf(optimum):
-                assert math.isinf(lower) and math.isinf(upper)
+                assert math.isinf(lower) and route is None
                 continue
+            upper = route[1]
             assert lower <= optimum + 1e-9 <= upper + 2e-9
             checked += 1
     assert checked > 30

@@ -7,7 +7,7 @@ import pytest
 from conftest import MOVINGAI
 
 from mnhs_taichi.exact import polish
-from mnhs_taichi.exact.corners import CornerGraph, clear_of_corners, shortest_path
+from mnhs_taichi.exact.corners import CornerGraph, CornerSearch, clear_of_corners
 from mnhs_taichi.exact.taut import simply_connected, taut_optimum
 from mnhs_taichi.geometry import path_length
 from mnhs_taichi.maps.movingai import parse_map
@@ -18,6 +18,14 @@ pytestmark = pytest.mark.usefixtures("taichi_cpu")
 
 def padded(free: np.ndarray) -> np.ndarray:
     return CornerGraph(free).grid   # the map padded with obstacle, 1 = free
+
+
+def corner_search(graph: CornerGraph, source, target):
+    """The corner search's own answer (``shortest_path`` takes the grid route first on these maps):
+    ``(vertices, length)``, an empty path and inf where there is none."""
+    search = CornerSearch(graph, source, target)
+    path, cost = search.run()
+    return (search.points[path] if path else np.zeros((0, 2), dtype=np.int64)), cost
 
 
 def test_holes_are_obstacles_the_free_space_goes_round():
@@ -54,7 +62,7 @@ def test_the_pulled_optimum_is_the_search_s_on_a_maze():
     answered = searched = 0
     for _ in range(40):
         source, target = cells[rng.choice(len(cells), 2, replace=False)]
-        vertices, length, _ = shortest_path(free, source, target, graph=graph)
+        vertices, length = corner_search(graph, source, target)
         if not np.isfinite(length):
             continue   # the window cut the maze apart
         searched += 1
@@ -96,7 +104,7 @@ def test_the_band_polish_gives_what_the_search_gives(monkeypatch):
         start, goal = (tuple(int(v) for v in c) for c in cells[rng.choice(len(cells), 2, replace=False)])
         problem = Problem.build(free, 0.0, start, goal)
         graph = CornerGraph(free)
-        vertices, length, _ = shortest_path(free, problem.source, problem.target, graph=graph)
+        vertices, length = corner_search(graph, problem.source, problem.target)
         if not np.isfinite(length):
             continue
         nearly = clear_of_corners(graph, vertices, offset=0.2)

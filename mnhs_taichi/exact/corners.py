@@ -5,6 +5,10 @@ with exactly one of their four cells blocked (SPEC, "Engine"). So the optimum is
 the visibility graph of those corners, the start and the goal, found here by MNHS with one neuron
 (A*, ``search.core``) under the Euclidean heuristic, which is consistent on that graph.
 
+The grid route comes first (``bounds.grid_route``: the compiled grid A*'s path pulled tight through
+the rows of cells it crosses, ``funnel.py``): where the map has no holes and it is taut it is the
+optimum, and no search runs; else its length bounds the search from above.
+
 The graph is never built. Expanding a node is one launch of ``kernels/corners.py`` over every node
 at once, which keeps an edge only when it is
 
@@ -33,7 +37,9 @@ from mnhs_taichi.maps.memo import per_grid
 from mnhs_taichi.engine.oneshot import SearchPlanner
 from mnhs_taichi.search.core import SearchInterrupted
 from mnhs_taichi.runtime import ensure_started
-from mnhs_taichi.exact.bounds import grid_bound, pulled_grid_length
+from mnhs_taichi.exact import funnel
+from mnhs_taichi.exact.bounds import grid_bound, grid_route
+from mnhs_taichi.exact.taut import is_taut, simply_connected
 
 CORNER_OFFSET = 1e-7   # px; the nearest a segment between lattice points passes a corner it misses is
                        # about 0.25 / map size px (2.5e-4 on 1000 px), far beyond this
@@ -63,6 +69,16 @@ class CornerGraph:
         j, i = np.nonzero((self.lookup != 0).any(axis=-1))
         self.corners = np.stack([2 * i, 2 * j], axis=1).astype(np.int64)
         self.quadrant = self.lookup[j, i].astype(np.int64)
+
+    @functools.cached_property
+    def runs(self):
+        """The free cells' rows of runs (``funnel.runs``), for the grid route's channel."""
+        return funnel.runs(self.grid)
+
+    @functools.cached_property
+    def simply_connected(self) -> bool:
+        """Do the free cells enclose no obstacle (``taut.simply_connected``)?"""
+        return simply_connected(self.grid)
 
     @staticmethod
     def doubled(point) -> np.ndarray:
@@ -187,24 +203,31 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
     centre or a lattice point: ``(vertices (K, 2) int64 doubled, length px, expanded)``, vertices
     empty and length inf when there is none. ``should_stop`` is polled while it searches.
 
-    The heuristic is the larger of the straight line and a lower bound from the grid (``grid_bound``:
-    a maze's corridors, not the crow's flight). The compiled grid search's path, pulled taut, bounds
-    the optimal run from above (``pulled_grid_length``), so its expansions look only at corners that
-    could still beat it. Without a grid path (an end off the cell centres) a greedy run (f = g + 2 h,
-    at most ``GREEDY_LIMIT`` expansions) gives the bound instead, or the optimal run goes unbounded.
-    ``under``: the length of a path the caller has (the polish's own): only shorter ones are looked
-    for, none found is the empty answer, and the grid's bound is not needed."""
+    The compiled grid search's path, pulled tight through its cells and then shortened where the
+    exact rule sees further (``grid_route``), comes first: where the map has no holes and that path
+    is taut it is the optimum (``taut.py``), and ``expanded`` counts the grid search's nodes; else
+    it bounds the optimal run from above, so its expansions look only at corners that could still
+    beat it. The heuristic is the larger of the straight line and a lower bound from the grid
+    (``grid_bound``: a maze's corridors, not the crow's flight). Without a grid path (an end off the
+    cell centres) a greedy run (f = g + 2 h, at most ``GREEDY_LIMIT`` expansions) gives the bound
+    instead, or the optimal run goes unbounded. ``under``: the length of a path the caller has (the
+    polish's own): only shorter ones are looked for, none found is the empty answer, and the grid's
+    bound is not needed."""
     graph = graph if graph is not None else corner_graph(free)
     if np.array_equal(graph.doubled(source), graph.doubled(target)):
         return graph.doubled([source]), 0.0, 0   # already there
     ensure_started()
     if graph.visibility is not None and under is None:   # the map was prepared (``visibility.prepare``)
         return graph.visibility.shortest_path(source, target)
+    if under is None:
+        route = grid_route(graph, free, source, target, should_stop)
+        if route is not None and graph.simply_connected and is_taut(graph, route[0]):
+            return route
     search = CornerSearch(graph, source, target, should_stop)
     if under is not None:
         path, cost = search.run(bound=under)
         return (search.points[path] if path else np.zeros((0, 2), dtype=np.int64)), cost, search.expanded
-    path, cost = [], pulled_grid_length(graph, free, source, target, should_stop)
+    path, cost = [], (route[1] if route is not None else math.inf)
     if math.isinf(cost):   # no bound from the grid: a greedy run's, if it finds a path soon
         path, cost = search.run(weight=GREEDY_WEIGHT, limit=GREEDY_LIMIT)
     better, best = search.run(bound=cost * (1.0 + 1e-12) + 1e-9 if math.isfinite(cost) else math.inf)

@@ -29,7 +29,7 @@ def simply_connected(grid: np.ndarray) -> bool:
     return count == 2   # the free cells (label 0) and one obstacle
 
 
-def _pulled(kernel, graph, points: np.ndarray, window: int = 8) -> np.ndarray | None:
+def pull(kernel, graph, points: np.ndarray, window: int = 8) -> np.ndarray | None:
     """The doubled ``points`` (K, 2) pulled greedily: from each kept point the farthest later point
     it sees of those it asked. Each point asks its next ``window`` in one launch for all; a point that
     sees all it asked asks as many again beyond them. None where a kept point sees none of them (the
@@ -95,15 +95,13 @@ def taut_optimum(graph, path: np.ndarray):
     points, found by pulling ``path`` taut; None where the region has holes or the pulled path is not
     taut (then only a search can tell)."""
     from kernels import corners as kernel
+    from mnhs_taichi.exact.bounds import polyline_length
 
     if not simply_connected(graph.grid):
         return None
     path = np.asarray(path, dtype=np.float64)
     points = candidates(graph, path)
-    vertices = _pulled(kernel, graph, points) if len(points) > 1 else None
+    vertices = pull(kernel, graph, points) if len(points) > 1 else None
     if vertices is None or not is_taut(graph, vertices):
         return None
-    length = 0.0
-    for step in np.diff(vertices, axis=0).tolist():   # summed in path order, as the search sums g
-        length += 0.5 * float(np.sqrt(float(step[0] * step[0] + step[1] * step[1])))
-    return vertices, length
+    return vertices, polyline_length(vertices)
