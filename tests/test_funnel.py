@@ -62,6 +62,34 @@ def test_runs_are_the_rows_stretches_of_free_cells():
     assert (label[grid == 0] == -1).all()
 
 
+def test_overlapping_runs_are_those_sharing_a_column():
+    rng = np.random.default_rng(1)
+    grid = CornerGraph(random_grid(rng, (19, 27), 0.45)).grid
+    _, row, first, end = funnel.runs(grid)
+    a, b = funnel.overlaps(row, first, end, grid.shape[1])
+    expected = {(i, j) for i in range(len(row)) for j in range(len(row))
+                if row[j] == row[i] + 1 and first[j] < end[i] and first[i] < end[j]}
+    assert set(zip(a.tolist(), b.tolist())) == expected and len(a) == len(expected)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_without_holes_the_runs_form_a_tree(seed):
+    """One edge fewer than runs in each free region: every path crosses the same chain of runs."""
+    free = without_holes(random_grid(np.random.default_rng(seed), (40, 50), 0.4))
+    grid = CornerGraph(free).grid
+    _, row, first, end = funnel.runs(grid)
+    a, _ = funnel.overlaps(row, first, end, grid.shape[1])
+    regions = cv2.connectedComponents(grid, connectivity=4)[0] - 1   # less the obstacle's label
+    assert len(a) == len(row) - regions
+    with_hole = free.copy()
+    with_hole[20:22, 24:27] = False
+    with_hole[19:23, 23:28] |= ~np.pad(np.ones((2, 3), bool), 1)   # a ring of free cells round it
+    grid = CornerGraph(with_hole).grid
+    _, row, first, end = funnel.runs(grid)
+    a, _ = funnel.overlaps(row, first, end, grid.shape[1])
+    assert len(a) > len(row) - (cv2.connectedComponents(grid, connectivity=4)[0] - 1)
+
+
 def test_a_loop_through_a_run_is_cut_out_of_the_channel():
     grid = np.zeros((5, 6), dtype=np.uint8)
     grid[1, 1:5] = 1      # run 0
@@ -72,6 +100,29 @@ def test_a_loop_through_a_run_is_cut_out_of_the_channel():
     # Down through run 1, back up into run 0, down through run 2 into run 3: 0 -> 2 -> 3.
     cells = np.array([[1, 1], [1, 2], [2, 1], [3, 1], [4, 2], [4, 3], [3, 3]])
     assert funnel.channel(label, cells).tolist() == [0, 2, 3]
+
+
+def test_the_funnel_kernel_bends_where_the_python_funnel_does():
+    from kernels import funnel as compiled
+
+    rng = np.random.default_rng(4)
+    checked = 0
+    for trial in range(8):
+        free = random_grid(rng, (30, 40), 0.3)
+        graph = CornerGraph(free)
+        label, row, first, end = graph.runs
+        cells = region_cells(free)
+        for _ in range(6):
+            a, b = cells[rng.choice(len(cells), 2, replace=False)]
+            ends = (int(label[int(y) + 1, int(x) + 1]) for x, y in (a, b))
+            chain = funnel.tree_chain(graph.run_tree, *ends)
+            start, goal = graph.doubled([a, b])
+            left, right = funnel.portals(chain, row, first, end)
+            expected = funnel.funnel(start, goal, left, right)
+            left, right = (np.concatenate([[start], side, [goal]]) for side in (left, right))
+            assert np.array_equal(funnel.straightened(compiled.funnel(left, right)), expected)
+            checked += len(expected) > 2
+    assert checked >= 20   # most with bends
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -90,7 +141,7 @@ def test_without_holes_the_route_is_the_optimum(seed):
             assert route is None
             continue
         vertices, found, expanded = route
-        assert is_taut(graph, vertices) and expanded > 0
+        assert is_taut(graph, vertices) and expanded == 0   # the runs' tree: no grid search
         # The optimum is unique where there are no holes: the same vertices, the same sum.
         assert np.array_equal(vertices, expected) and found == length
         assert shortest_path(free, source, target, graph=graph)[1] == length

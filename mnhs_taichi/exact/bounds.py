@@ -36,14 +36,16 @@ def grid_bound(kernel, grid: np.ndarray, points: np.ndarray, goal: np.ndarray) -
 
 
 def grid_route(graph, free: np.ndarray, source, target, should_stop=None):
-    """The compiled 8-connected grid path between the cells of the cell centres ``source`` and
-    ``target``, pulled tight through the rows of cells it crosses (``funnel.pulled``), walked by the
-    exact sight test, then pulled on where that rule sees past them (``taut.pull``): ``(vertices (K, 2) int64
-    doubled, length px, expanded)``, a path and so an upper bound on the optimum, ``expanded`` the
-    grid search's count; None where there is no grid path or an end is no cell centre. ``graph``: the
-    ``corners.CornerGraph`` of ``free``; ``should_stop`` is polled by the search."""
+    """A path between the cell centres ``source`` and ``target`` from the grid: the chain of runs
+    (rows of free cells, ``funnel.py``) between their cells, pulled tight through it
+    (``funnel.pulled``), walked by the exact sight test, then pulled on where that rule sees past
+    the runs (``taut.pull``). On a map without holes the chain is the runs' tree path; elsewhere it
+    is the runs the compiled 8-connected grid A*'s path crosses. ``(vertices (K, 2) int64 doubled,
+    length px, expanded)``, a path and so an upper bound on the optimum, ``expanded`` the grid
+    search's count (0 on the tree); None where there is no path or an end is no cell centre.
+    ``graph``: the ``corners.CornerGraph`` of ``free``; ``should_stop`` is polled by the search."""
     from kernels import corners as kernel
-    from mnhs_taichi.exact.funnel import pulled
+    from mnhs_taichi.exact.funnel import channel, pulled, tree_chain
     from mnhs_taichi.exact.taut import pull
     from mnhs_taichi.search.mnhs import mnhs_grid
 
@@ -51,16 +53,24 @@ def grid_route(graph, free: np.ndarray, source, target, should_stop=None):
     if not (ends % 2 == 1).all():
         return None
     cells = ((ends - 3) // 2)   # doubled centre 2 (c + 1) + 1 -> cell c
-    found = mnhs_grid(free, tuple(cells[0]), tuple(cells[1]), alpha=1, connectivity=8, interrupt=should_stop)
-    if not found.found:
+    label, expanded = graph.runs[0], 0
+    if graph.simply_connected:
+        first, last = (int(label[y + 1, x + 1]) for x, y in cells.tolist())
+        chain = tree_chain(graph.run_tree, first, last) if first >= 0 and last >= 0 else None
+    else:
+        found = mnhs_grid(free, tuple(cells[0]), tuple(cells[1]), alpha=1, connectivity=8,
+                          interrupt=should_stop)
+        chain = channel(label, np.asarray(found.path) + 1) if found.found else None
+        expanded = found.expanded
+    if chain is None:
         return None
-    vertices = pulled(graph, np.asarray(found.path), ends[0], ends[1])
+    vertices = pulled(graph, chain, ends[0], ends[1])
     if not kernel.sight(graph.grid, graph.clearance, vertices[:-1], vertices[1:]).all():
         return None   # a segment the exact rule refuses (never expected): no bound from the grid
     shorter = pull(kernel, graph, vertices) if len(vertices) > 2 else None
     if shorter is not None:
         vertices = shorter
-    return vertices, polyline_length(vertices), found.expanded
+    return vertices, polyline_length(vertices), expanded
 
 
 def polyline_length(vertices: np.ndarray) -> float:

@@ -76,6 +76,13 @@ class CornerGraph:
         return funnel.runs(self.grid)
 
     @functools.cached_property
+    def run_tree(self):
+        """The runs' breadth-first forest (``funnel.run_tree``): on a map without holes, the one
+        chain of runs between any two."""
+        _, row, first, end = self.runs
+        return funnel.run_tree(row, first, end, self.grid.shape[1])
+
+    @functools.cached_property
     def simply_connected(self) -> bool:
         """Do the free cells enclose no obstacle (``taut.simply_connected``)?"""
         return simply_connected(self.grid)

@@ -10,9 +10,11 @@ test is an integer cross product, exact. It stays in the channel's runs, so it i
 still walks every segment by the exact rule), and its length bounds the optimum from above.
 
 Where the free space has no holes, two runs of one row never lie on a cycle of overlapping runs (an
-obstacle between them would be enclosed), so the runs form a tree, every path from start to goal
-crosses the same chain of them, and the funnel's path is the optimum itself; ``corners.shortest_path``
-takes it after ``taut.is_taut`` has confirmed it (a locally shortest path, ``taut.py``).
+obstacle between them would be enclosed), so the runs form a tree (:func:`run_tree`), every path
+from start to goal crosses the same chain of them (:func:`tree_chain`, no grid search needed), and
+the funnel's path is the optimum itself; ``corners.shortest_path`` takes it after ``taut.is_taut``
+has confirmed it (a locally shortest path, ``taut.py``). The funnel runs as a kernel
+(``kernels/funnel.py``); :func:`funnel` is its reference in Python.
 """
 
 import numpy as np
@@ -29,6 +31,58 @@ def runs(grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarr
     row, first = np.divmod(np.flatnonzero(starts), grid.shape[1])
     end = np.flatnonzero(ends) % grid.shape[1] + 1
     return label, row, first, end
+
+
+def overlaps(row: np.ndarray, first: np.ndarray, end: np.ndarray, width: int):
+    """Every pair ``(a, b)`` of runs that share a column, ``b`` in the row below ``a``'s (runs that
+    only touch at a corner do not: the corner rule closes that point)."""
+    starts, ends = row * width + first, row * width + end   # both increase with the run
+    below = (row + 1) * width
+    lo = np.searchsorted(ends, below + first, side="right")   # the first run below ending past a's start
+    hi = np.searchsorted(starts, below + end, side="left")    # past the last one starting before a's end
+    count = np.maximum(hi - lo, 0)
+    a = np.repeat(np.arange(len(row)), count)
+    b = np.arange(len(a)) - np.repeat(np.cumsum(count) - count, count) + np.repeat(lo, count)
+    return a, b
+
+
+def run_tree(row: np.ndarray, first: np.ndarray, end: np.ndarray, width: int) -> tuple[list, list]:
+    """``(parent, depth)`` of each run in a breadth-first forest of the runs, two joined where they
+    share a column: on a map without holes this is the runs' own graph, a tree per free region."""
+    a, b = overlaps(row, first, end, width)
+    tail, head = np.concatenate([a, b]), np.concatenate([b, a])
+    heads = head[np.argsort(tail, kind="stable")].tolist()
+    offsets = np.concatenate([[0], np.cumsum(np.bincount(tail, minlength=len(row)))]).tolist()
+    parent, depth = [-1] * len(row), [-1] * len(row)
+    for root in range(len(row)):
+        if depth[root] >= 0:
+            continue
+        depth[root] = 0
+        queue = [root]
+        for node in queue:   # the list grows as it is read
+            for other in heads[offsets[node]:offsets[node + 1]]:
+                if depth[other] < 0:
+                    depth[other] = depth[node] + 1
+                    parent[other] = node
+                    queue.append(other)
+    return parent, depth
+
+
+def tree_chain(tree: tuple[list, list], a: int, b: int) -> np.ndarray | None:
+    """The runs from run ``a`` to run ``b`` along the forest ``tree`` (:func:`run_tree`), or None
+    where they lie in two regions."""
+    parent, depth = tree
+    up, down = [a], [b]
+    while depth[up[-1]] > depth[down[-1]]:
+        up.append(parent[up[-1]])
+    while depth[down[-1]] > depth[up[-1]]:
+        down.append(parent[down[-1]])
+    while up[-1] != down[-1]:
+        if parent[up[-1]] < 0:
+            return None
+        up.append(parent[up[-1]])
+        down.append(parent[down[-1]])
+    return np.array(up + down[-2::-1], dtype=np.int64)
 
 
 def channel(label: np.ndarray, cells: np.ndarray) -> np.ndarray:
@@ -68,7 +122,8 @@ def _cross(o, a, b) -> int:
 
 def funnel(start, goal, left: np.ndarray, right: np.ndarray) -> np.ndarray:
     """The shortest path (K, 2) int64 from the doubled point ``start`` through the portals
-    ``(left[i], right[i])`` in order to ``goal``, no three consecutive vertices on one line."""
+    ``(left[i], right[i])`` in order to ``goal``, no three consecutive vertices on one line: the
+    reference the kernel (``kernels/funnel.py``) is tested against, step for step."""
     start, goal = tuple(int(v) for v in start), tuple(int(v) for v in goal)
     lefts = [start] + [tuple(p) for p in left.tolist()] + [goal]
     rights = [start] + [tuple(p) for p in right.tolist()] + [goal]
@@ -97,29 +152,29 @@ def funnel(start, goal, left: np.ndarray, right: np.ndarray) -> np.ndarray:
         lp, rp, li, ri = apex, apex, at, at
         i = at + 1
     path.append(goal)
-    return _straightened(path)
+    return straightened(np.array(path, dtype=np.int64))
 
 
-def _straightened(points: list) -> np.ndarray:
-    """``points`` without repeats and without the middle one of three on a line going on."""
-    kept = [points[0]]
-    for p in points[1:]:
-        if p == kept[-1]:
-            continue
-        if len(kept) >= 2 and _cross(kept[-2], kept[-1], p) == 0 and (
-                (kept[-1][0] - kept[-2][0]) * (p[0] - kept[-1][0])
-                + (kept[-1][1] - kept[-2][1]) * (p[1] - kept[-1][1]) > 0):
-            kept[-1] = p
-            continue
-        kept.append(p)
-    return np.array(kept, dtype=np.int64).reshape(-1, 2)
+def straightened(points: np.ndarray) -> np.ndarray:
+    """``points`` (K, 2) int64 without repeats and without the inner points of a straight stretch
+    (where the path goes on along one line; a point where it turns back stays)."""
+    points = points[np.r_[True, (np.diff(points, axis=0) != 0).any(axis=1)]]
+    if len(points) < 3:
+        return points
+    into, out = points[1:-1] - points[:-2], points[2:] - points[1:-1]
+    cross = into[:, 0] * out[:, 1] - into[:, 1] * out[:, 0]
+    onward = (into * out).sum(axis=1) > 0
+    return points[np.r_[True, (cross != 0) | ~onward, True]]
 
 
-def pulled(graph, cells: np.ndarray, start, goal) -> np.ndarray:
+def pulled(graph, chain: np.ndarray, start, goal) -> np.ndarray:
     """The shortest path (K, 2) int64 doubled between the doubled points ``start`` and ``goal``
-    through the runs of ``graph`` (``corners.CornerGraph``) that the grid path ``cells`` (K, 2)
-    (x, y, unpadded) crosses, its first and last cells theirs."""
-    label, rows, first, end = graph.runs
-    chain = channel(label, np.asarray(cells, dtype=np.int64) + 1)
+    through the runs ``chain`` of ``graph`` (``corners.CornerGraph``), the first ``start``'s and the
+    last ``goal``'s, each overlapping the next (:func:`channel`, :func:`tree_chain`)."""
+    from kernels import funnel as kernel
+
+    _, rows, first, end = graph.runs
     left, right = portals(chain, rows, first, end)
-    return funnel(start, goal, left, right)
+    ends = np.asarray([start, goal], dtype=np.int64).reshape(2, 1, 2)
+    left, right = (np.concatenate([ends[0], side, ends[1]]) for side in (left, right))
+    return straightened(kernel.funnel(left, right))
