@@ -44,7 +44,7 @@ from mnhs_taichi.exact.taut import is_taut, simply_connected
 CORNER_OFFSET = 1e-7   # px; the nearest a segment between lattice points passes a corner it misses is
                        # about 0.25 / map size px (2.5e-4 on 1000 px), far beyond this
 GREEDY_WEIGHT = 2.0    # the first run's heuristic weight: a bound fast, not the optimum
-BATCH = 16             # nodes expanded per kernel launch
+BATCH = 32             # nodes expanded per kernel launch
 GREEDY_LIMIT = 3000    # expansions the greedy run may take
 HIT_CAPACITY = 1 << 20  # edges one launch may return (a batch with more is split)
 
