@@ -246,5 +246,10 @@ def test_the_grid_bounds_hold_the_optimum_between_them(taichi_cpu):
                 continue
             upper = route[1]
             assert lower <= optimum + 1e-9 <= upper + 2e-9
+            # Counted only as far as the optimum: the same bound here, inf only past it.
+            point = graph.doubled([centre])
+            assert grid_bound(corners, graph.grid, point, target, optimum)[0] == lower
+            short = grid_bound(corners, graph.grid, point, target, lower / 2 - 2)[0]
+            assert math.isinf(short) or lower <= 0.0
             checked += 1
     assert checked > 30

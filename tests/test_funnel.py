@@ -209,3 +209,9 @@ def test_the_breadth_first_searches_are_a_plain_one_s():
                     expected[r + dr, c + dc] = expected[r, c] + 1
                     queue.append((r + dr, c + dc))
         assert np.array_equal(steps[which], expected)
+        # With a limit: the same counts up to it, none beyond (the search's bound needs no more).
+        limits = [2**31 - 1, 2**31 - 1]
+        limits[which] = 9
+        limited = kernel.steps_from(grid, source, tuple(limits))[which]
+        near = (expected >= 0) & (expected <= 9)
+        assert np.array_equal(limited[near], expected[near]) and (limited[~near] == -1).all()

@@ -8,7 +8,8 @@ import math
 import numpy as np
 
 
-def grid_bound(kernel, grid: np.ndarray, points: np.ndarray, goal: np.ndarray) -> np.ndarray:
+def grid_bound(kernel, grid: np.ndarray, points: np.ndarray, goal: np.ndarray,
+               beyond: float = math.inf) -> np.ndarray:
     """A lower bound (px) on the length of every path from each doubled point to the doubled cell
     centre ``goal``, from the fewest moves between their cells (``kernel.steps_from``): 8-moves D8
     and 4-moves D4 over the free cells, inf where the goal cannot be reached at all.
@@ -22,12 +23,20 @@ def grid_bound(kernel, grid: np.ndarray, points: np.ndarray, goal: np.ndarray) -
     two cells beside it is free: the rule closes the pinch), a segment crosses at most
     |a| + |b| <= sqrt(2) times its length of them, and the ends add one more: D4 <= sqrt(2) L + 1.
     The bound takes the larger of D8 - 2 and (D4 - 2) / sqrt(2) (a corridor's straight runs and its
-    staircases), each from the fewest steps of the cells touching a lattice point."""
+    staircases), each from the fewest steps of the cells touching a lattice point.
+
+    ``beyond``: a length no path of interest reaches (the search's bound from above): the counts
+    stop there, and a point whose bound would pass it gets inf, which only prunes what the bound
+    prunes anyway."""
     cell = (goal[1] // 2, goal[0] // 2)
+    limits = (2**31 - 1, 2**31 - 1)
+    if math.isfinite(beyond):   # D8 - 2 and (D4 - 2) / sqrt(2) past ``beyond`` need no count
+        limits = (math.floor(beyond + 2.0) + 1, math.floor(math.sqrt(2.0) * beyond + 2.0) + 1)
     x, y = points[:, 0], points[:, 1]
     odd = (x % 2 == 1) & (y % 2 == 1)   # a cell centre: its own cell; a lattice point: the four around it
     bounds = []
-    for steps, scale in zip(kernel.steps_from(grid, cell).astype(np.float64), (1.0, 1.0 / math.sqrt(2.0))):
+    counts = kernel.steps_from(grid, cell, limits).astype(np.float64)
+    for steps, scale in zip(counts, (1.0, 1.0 / math.sqrt(2.0))):
         steps[steps < 0] = np.inf
         fewest = np.where(odd, steps[y // 2, x // 2],
                           np.minimum.reduce([steps[y // 2 - a, x // 2 - b] for a in (0, 1) for b in (0, 1)]))

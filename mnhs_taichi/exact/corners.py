@@ -119,9 +119,12 @@ def corner_graph(free: np.ndarray) -> CornerGraph:
 
 
 class CornerSearch:
-    """Best-first runs on one corner graph between two points (the kernels' arrays, reused)."""
+    """Best-first runs on one corner graph between two points (the kernels' arrays, reused);
+    ``beyond``: a length the runs will never look past (their bound), which spares the heuristic's
+    counts there (``bounds.grid_bound``)."""
 
-    def __init__(self, graph: CornerGraph, source, target, should_stop=None, batch: int = BATCH):
+    def __init__(self, graph: CornerGraph, source, target, should_stop=None, batch: int = BATCH,
+                 beyond: float = math.inf):
         from kernels import corners as kernel
         from kernels.tiles import tiles
 
@@ -135,8 +138,9 @@ class CornerSearch:
         self.start, self.goal = int(where[len(points) - 2]), int(where[len(points) - 1])
         n = len(points)
         self.state = np.zeros((n, 2))   # h, g
-        self.state[:, 0] = np.maximum(0.5 * np.hypot(*(self.points - self.points[self.goal]).T.astype(np.float64)),
-                                      grid_bound(kernel, graph.grid, self.points, self.points[self.goal]))
+        straight = 0.5 * np.hypot(*(self.points - self.points[self.goal]).T.astype(np.float64))
+        grid = grid_bound(kernel, graph.grid, self.points, self.points[self.goal], beyond)
+        self.state[:, 0] = np.maximum(straight, grid)
         self.tile_h = np.minimum.reduceat(self.state[:, 0], self.tiles[:, 4])
         # Room for the hits of a whole batch; a batch that finds more is expanded again node by node
         # (one node sees at most n).
@@ -230,17 +234,19 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
         route = grid_route(graph, free, source, target, should_stop)
         if route is not None and graph.simply_connected and is_taut(graph, route[0]):
             return route
-    search = CornerSearch(graph, source, target, should_stop)
+    reach = under if under is not None else (route[1] if route is not None else math.inf)
+    search = CornerSearch(graph, source, target, should_stop, beyond=reach * (1.0 + 1e-9) + 1e-6)
     if under is not None:
         path, cost = search.run(bound=under)
         return (search.points[path] if path else np.zeros((0, 2), dtype=np.int64)), cost, search.expanded
-    path, cost = [], (route[1] if route is not None else math.inf)
+    path, cost = [], reach
     if math.isinf(cost):   # no bound from the grid: a greedy run's, if it finds a path soon
         path, cost = search.run(weight=GREEDY_WEIGHT, limit=GREEDY_LIMIT)
     better, best = search.run(bound=cost * (1.0 + 1e-12) + 1e-9 if math.isfinite(cost) else math.inf)
     if better:
         path, cost = better, best
     elif not path and math.isfinite(cost):   # nothing under the grid's bound (never expected): unbounded
+        search = CornerSearch(graph, source, target, should_stop)
         path, cost = search.run()
     if not path:
         return np.zeros((0, 2), dtype=np.int64), math.inf, search.expanded
