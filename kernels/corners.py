@@ -231,48 +231,39 @@ def expand(grid, clearance, nodes, tiles, state, tile_h, batch, hits, steps, goa
     return found[order, 0], found[order, 1], lengths[order]
 
 
-@ti.func
-def _breadth_first(cells: ti.types.ndarray(dtype=ti.u8, ndim=1),
-                   queue: ti.types.ndarray(dtype=ti.i32, ndim=2),
-                   steps: ti.types.ndarray(dtype=ti.i32, ndim=2), which: ti.template(), source: ti.i32,
-                   width: ti.i32, moves: ti.template(), limit: ti.i32):
-    steps[which, source] = 0
-    queue[which, 0] = source
-    head = 0
-    tail = 1
-    while head < tail:
-        node = queue[which, head]
-        head += 1
-        if steps[which, node] < limit:   # (a node at the limit is counted, not expanded)
-            for k in ti.static(moves):   # k = 3 (dr + 1) + dc + 1 of the move (dr, dc)
-                nb = node + (k // 3 - 1) * width + k % 3 - 1
-                if cells[nb] == 1 and steps[which, nb] < 0:   # the padding is obstacle: never off the grid
-                    steps[which, nb] = steps[which, node] + 1
-                    queue[which, tail] = nb
-                    tail += 1
-
-
 @ti.kernel
 def _kernel_steps(cells: ti.types.ndarray(dtype=ti.u8, ndim=1),
-                  queue: ti.types.ndarray(dtype=ti.i32, ndim=2),
-                  steps: ti.types.ndarray(dtype=ti.i32, ndim=2), source: ti.i32, width: ti.i32,
-                  limit_8: ti.i32, limit_4: ti.i32):
-    # Two breadth-first searches from the source cell over the free cells (flat, rows ``width``
-    # long): steps[0] with the 8 moves of one step each, diagonal ones even between two obstacle
-    # cells (a lower bound needs no more than that), steps[1] with the 4 straight ones; -1: not
-    # reached, or farther than its limit.
-    _breadth_first(cells, queue, steps, 0, source, width, (0, 1, 2, 3, 5, 6, 7, 8), limit_8)
-    _breadth_first(cells, queue, steps, 1, source, width, (1, 3, 5, 7), limit_4)
+                  queue: ti.types.ndarray(dtype=ti.i32, ndim=1),
+                  steps: ti.types.ndarray(dtype=ti.i32, ndim=1), source: ti.i32, width: ti.i32, limit: ti.i32):
+    # Breadth first from the source cell over the free cells (flat, rows ``width`` long), 8 moves of
+    # one step each, diagonal ones even between two obstacle cells (a lower bound needs no more than
+    # that); -1: not reached, or farther than ``limit``.
+    ti.loop_config(serialize=True)
+    for _ in range(1):
+        steps[source] = 0
+        queue[0] = source
+        head = 0
+        tail = 1
+        while head < tail:
+            node = queue[head]
+            head += 1
+            if steps[node] < limit:   # (a node at the limit is counted, not expanded)
+                for k in ti.static((0, 1, 2, 3, 5, 6, 7, 8)):   # k = 3 (dr + 1) + dc + 1: move (dr, dc)
+                    nb = node + (k // 3 - 1) * width + k % 3 - 1
+                    if cells[nb] == 1 and steps[nb] < 0:   # the padding is obstacle: never off the grid
+                        steps[nb] = steps[node] + 1
+                        queue[tail] = nb
+                        tail += 1
 
 
-def steps_from(grid: np.ndarray, cell, limits=(2**31 - 1, 2**31 - 1)) -> np.ndarray:
-    """(2, H, W) int32: the fewest 8-moves ([0]) and 4-moves ([1]) from padded cell ``cell``
-    (row, col) to each free cell of the padded ``grid`` (1 = free), -1 where it cannot go or the
-    count would pass its one of ``limits`` (``mnhs_taichi/exact/bounds.py``'s bound)."""
+def steps_from(grid: np.ndarray, cell, limit: int = 2**31 - 1) -> np.ndarray:
+    """(H, W) int32: the fewest 8-moves from padded cell ``cell`` (row, col) to each free cell of the
+    padded ``grid`` (1 = free), -1 where it cannot go or the count would pass ``limit``
+    (``mnhs_taichi/exact/bounds.py``'s bound)."""
     _require_runtime()
-    steps = np.full((2, grid.size), -1, dtype=np.int32)
+    steps = np.full(grid.size, -1, dtype=np.int32)
     cells = np.ascontiguousarray(grid, dtype=np.uint8).reshape(-1)
     source = int(cell[0]) * grid.shape[1] + int(cell[1])
-    _kernel_steps(cells, np.zeros((2, grid.size), dtype=np.int32), steps, source, int(grid.shape[1]),
-                  *(int(min(limit, 2**31 - 1)) for limit in limits))
-    return steps.reshape(2, *grid.shape)
+    _kernel_steps(cells, np.zeros(grid.size, dtype=np.int32), steps, source, int(grid.shape[1]),
+                  int(min(limit, 2**31 - 1)))
+    return steps.reshape(grid.shape)

@@ -1,6 +1,6 @@
 """The grid route of the exact planner (``exact/funnel.py``, ``bounds.grid_route``): the rows of free
 cells against a scan of each row, the funnel's path against the corner search and the rectangle
-oracle, and the two breadth-first searches of the lower bound against a plain one in Python."""
+oracle, and the breadth-first search of the lower bound against a plain one in Python."""
 
 import itertools
 from collections import deque
@@ -192,26 +192,21 @@ def test_with_holes_the_route_bounds_the_optimum_and_the_search_still_finds_it(s
     assert checked >= 5
 
 
-def test_the_breadth_first_searches_are_a_plain_one_s():
+def test_the_breadth_first_search_is_a_plain_one_s():
     rng = np.random.default_rng(5)
     grid = CornerGraph(random_grid(rng, (30, 41), 0.3)).grid
     source = tuple(np.argwhere(grid == 1)[7])
-    steps = kernel.steps_from(grid, source)
-    for which, moves in enumerate(([(a, b) for a in (-1, 0, 1) for b in (-1, 0, 1) if a or b],
-                                   [(-1, 0), (0, -1), (0, 1), (1, 0)])):
-        expected = np.full(grid.shape, -1)
-        expected[source] = 0
-        queue = deque([source])
-        while queue:
-            r, c = queue.popleft()
-            for dr, dc in moves:
-                if grid[r + dr, c + dc] and expected[r + dr, c + dc] < 0:
-                    expected[r + dr, c + dc] = expected[r, c] + 1
-                    queue.append((r + dr, c + dc))
-        assert np.array_equal(steps[which], expected)
-        # With a limit: the same counts up to it, none beyond (the search's bound needs no more).
-        limits = [2**31 - 1, 2**31 - 1]
-        limits[which] = 9
-        limited = kernel.steps_from(grid, source, tuple(limits))[which]
-        near = (expected >= 0) & (expected <= 9)
-        assert np.array_equal(limited[near], expected[near]) and (limited[~near] == -1).all()
+    expected = np.full(grid.shape, -1)
+    expected[source] = 0
+    queue = deque([source])
+    while queue:
+        r, c = queue.popleft()
+        for dr, dc in [(a, b) for a in (-1, 0, 1) for b in (-1, 0, 1) if a or b]:
+            if grid[r + dr, c + dc] and expected[r + dr, c + dc] < 0:
+                expected[r + dr, c + dc] = expected[r, c] + 1
+                queue.append((r + dr, c + dc))
+    assert np.array_equal(kernel.steps_from(grid, source), expected)
+    # With a limit: the same counts up to it, none beyond (the search's bound needs no more).
+    limited = kernel.steps_from(grid, source, 9)
+    near = (expected >= 0) & (expected <= 9)
+    assert np.array_equal(limited[near], expected[near]) and (limited[~near] == -1).all()

@@ -1,6 +1,6 @@
 """The exact planner's two bounds from the grid: a lower bound on every path's length from the
-fewest moves to the goal (the heuristic), and the compiled grid A*'s path pulled tight through its
-cells (the optimal run's bound from above, and on a map without holes often the optimum itself).
+fewest moves to the goal (the heuristic), and a path pulled tight through rows of free cells, the
+grid route (the optimal run's bound from above, and on a map without holes the optimum itself).
 See ``corners.shortest_path``."""
 
 import math
@@ -11,37 +11,29 @@ import numpy as np
 def grid_bound(kernel, grid: np.ndarray, points: np.ndarray, goal: np.ndarray,
                beyond: float = math.inf) -> np.ndarray:
     """A lower bound (px) on the length of every path from each doubled point to the doubled cell
-    centre ``goal``, from the fewest moves between their cells (``kernel.steps_from``): 8-moves D8
-    and 4-moves D4 over the free cells, inf where the goal cannot be reached at all.
+    centre ``goal``, from the fewest 8-moves D between their cells over the free cells
+    (``kernel.steps_from``): inf where the goal cannot be reached at all.
 
     Why it holds. Take a shortest path: its bends are lattice points (convex corners), and its last
     end is a cell centre. Where a segment with offsets (a, b) runs, |a| >= |b|, each of its |a|
-    columns holds a free cell it touches, and the cells of two neighbouring columns are king moves
-    apart; the cells of two segments meeting at a bend both touch the bend. So its cells are at most
-    |a| <= its length 8-moves apart, and D8 <= L + 1. Counted in grid lines instead: the path moves
-    to a side neighbour at each line it crosses (at a lattice point it crosses two, and one of the
-    two cells beside it is free: the rule closes the pinch), a segment crosses at most
-    |a| + |b| <= sqrt(2) times its length of them, and the ends add one more: D4 <= sqrt(2) L + 1.
-    The bound takes the larger of D8 - 2 and (D4 - 2) / sqrt(2) (a corridor's straight runs and its
-    staircases), each from the fewest steps of the cells touching a lattice point.
+    columns holds a free cell it touches (on a grid line, the rule keeps one side free, and the same
+    side all along, or the segment would pass a pinch), and the cells of two neighbouring columns
+    are a king move apart: |a| - 1 moves. The last cell of one segment and the first of the next
+    both touch the bend between them: one move more. So the path's cells are at most the sum of
+    the |a|, no more than its length, in 8-moves apart: D <= L, and the bound takes D - 2, from the
+    fewest steps of the cells touching a lattice point.
 
-    ``beyond``: a length no path of interest reaches (the search's bound from above): the counts
-    stop there, and a point whose bound would pass it gets inf, which only prunes what the bound
+    ``beyond``: a length no path of interest reaches (the search's bound from above): the count
+    stops there, and a point whose bound would pass it gets inf, which only prunes what the bound
     prunes anyway."""
-    cell = (goal[1] // 2, goal[0] // 2)
-    limits = (2**31 - 1, 2**31 - 1)
-    if math.isfinite(beyond):   # D8 - 2 and (D4 - 2) / sqrt(2) past ``beyond`` need no count
-        limits = (math.floor(beyond + 2.0) + 1, math.floor(math.sqrt(2.0) * beyond + 2.0) + 1)
+    limit = math.floor(beyond + 2.0) + 1 if math.isfinite(beyond) else 2**31 - 1
+    steps = kernel.steps_from(grid, (goal[1] // 2, goal[0] // 2), limit).astype(np.float64)
+    steps[steps < 0] = np.inf
     x, y = points[:, 0], points[:, 1]
     odd = (x % 2 == 1) & (y % 2 == 1)   # a cell centre: its own cell; a lattice point: the four around it
-    bounds = []
-    counts = kernel.steps_from(grid, cell, limits).astype(np.float64)
-    for steps, scale in zip(counts, (1.0, 1.0 / math.sqrt(2.0))):
-        steps[steps < 0] = np.inf
-        fewest = np.where(odd, steps[y // 2, x // 2],
-                          np.minimum.reduce([steps[y // 2 - a, x // 2 - b] for a in (0, 1) for b in (0, 1)]))
-        bounds.append(np.maximum(fewest - 2.0, 0.0) * scale)
-    return np.maximum(*bounds)
+    fewest = np.where(odd, steps[y // 2, x // 2],
+                      np.minimum.reduce([steps[y // 2 - a, x // 2 - b] for a in (0, 1) for b in (0, 1)]))
+    return np.maximum(fewest - 2.0, 0.0)
 
 
 def grid_route(graph, free: np.ndarray, source, target, should_stop=None):

@@ -5,9 +5,10 @@ with exactly one of their four cells blocked (SPEC, "Engine"). So the optimum is
 the visibility graph of those corners, the start and the goal, found here by MNHS with one neuron
 (A*, ``search.core``) under the Euclidean heuristic, which is consistent on that graph.
 
-The grid route comes first (``bounds.grid_route``: the compiled grid A*'s path pulled tight through
-the rows of cells it crosses, ``funnel.py``): where the map has no holes and it is taut it is the
-optimum, and no search runs; else its length bounds the search from above.
+The grid route comes first (``bounds.grid_route``: a path pulled tight through a chain of rows of
+free cells, ``funnel.py``): where the map has no holes that chain is the only one, the route is the
+optimum once it is taut, and no search runs; else the chain is the one the compiled grid A*'s path
+crosses, and the route's length bounds the search from above.
 
 The graph is never built. Expanding a node is one launch of ``kernels/corners.py`` over every node
 at once, which keeps an edge only when it is
@@ -214,16 +215,14 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
     centre or a lattice point: ``(vertices (K, 2) int64 doubled, length px, expanded)``, vertices
     empty and length inf when there is none. ``should_stop`` is polled while it searches.
 
-    The compiled grid search's path, pulled tight through its cells and then shortened where the
-    exact rule sees further (``grid_route``), comes first: where the map has no holes and that path
-    is taut it is the optimum (``taut.py``), and ``expanded`` counts the grid search's nodes; else
-    it bounds the optimal run from above, so its expansions look only at corners that could still
-    beat it. The heuristic is the larger of the straight line and a lower bound from the grid
-    (``grid_bound``: a maze's corridors, not the crow's flight). Without a grid path (an end off the
-    cell centres) a greedy run (f = g + 2 h, at most ``GREEDY_LIMIT`` expansions) gives the bound
-    instead, or the optimal run goes unbounded. ``under``: the length of a path the caller has (the
-    polish's own): only shorter ones are looked for, none found is the empty answer, and the grid's
-    bound is not needed."""
+    The grid route (``grid_route``) comes first: where the map has no holes and it is taut it is the
+    optimum (``taut.py``), and ``expanded`` is 0; else it bounds the optimal run from above, so its
+    expansions look only at corners that could still beat it. The heuristic is the larger of the
+    straight line and a lower bound from the grid (``grid_bound``: a maze's corridors, not the
+    crow's flight). Without a grid path (an end off the cell centres) a greedy run (f = g + 2 h, at
+    most ``GREEDY_LIMIT`` expansions) gives the bound instead, or the optimal run goes unbounded.
+    ``under``: the length of a path the caller has (the polish's own): only shorter ones are looked
+    for, none found is the empty answer, and the grid's bound is not needed."""
     graph = graph if graph is not None else corner_graph(free)
     if np.array_equal(graph.doubled(source), graph.doubled(target)):
         return graph.doubled([source]), 0.0, 0   # already there
