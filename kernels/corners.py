@@ -234,7 +234,8 @@ def expand(grid, clearance, nodes, tiles, state, tile_h, batch, hits, steps, goa
 @ti.kernel
 def _kernel_steps(cells: ti.types.ndarray(dtype=ti.u8, ndim=1),
                   queue: ti.types.ndarray(dtype=ti.i32, ndim=1),
-                  steps: ti.types.ndarray(dtype=ti.i32, ndim=1), source: ti.i32, width: ti.i32, limit: ti.i32):
+                  steps: ti.types.ndarray(dtype=ti.i32, ndim=1), source: ti.i32, width: ti.i32,
+                  limit: ti.i32):
     # Breadth first from the source cell over the free cells (flat, rows ``width`` long), 8 moves of
     # one step each, diagonal ones even between two obstacle cells (a lower bound needs no more than
     # that); -1: not reached, or farther than ``limit``.

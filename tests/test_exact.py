@@ -174,6 +174,13 @@ def test_the_app_runs_the_exact_planner(tmp_path):
     assert "found" in run.stdout and "corners expanded" in run.stdout
     recording = read_recording(out)
     assert recording["/map/final/path"]["static"] and "sim_time" in recording["/map/robot"]["timelines"]
+    # A wall from the border, no holes: the grid route is the optimum, and the summary says so.
+    walled = np.full((60, 80), 255, dtype=np.uint8)
+    walled[:45, 38:42] = 0
+    cv2.imwrite(str(image), walled)
+    run = run_app("--map", image, "--planner", "exact", "--out", tmp_path / "walled.rrd")
+    assert run.returncode == 0, run.stderr
+    assert "found" in run.stdout and "no holes in the map: no search" in run.stdout
     assert "/map/population" not in recording   # no generations, so no plots in the view either
     assert {kind for kind, _ in blueprint_views(out)} == {"2D", "TextDocument"}
 

@@ -41,7 +41,10 @@ def summary(grid_map, result, arch: str, out, path_out=None) -> str:
         individuals = f"{result.legs} individuals per leg" if result.legs else f"{config.population} individuals"
         lines.append(f"search     {count} generation{'s' * (count != 1)} x {individuals}, {beta}, alpha {config.alpha}")
     elif config.planner == "exact":
-        lines.append(f"search     exact: A* on the convex-corner visibility graph, {result.expanded} corners expanded")
+        how = "the route through the rows of free cells, pulled taut (no holes in the map: no search)"
+        if result.expanded:
+            how = f"A* on the convex-corner visibility graph, {result.expanded} corners expanded"
+        lines.append(f"search     exact: {how}")
     else:
         lines.append(f"search     grid MNHS, alpha {config.alpha}: {result.expanded} cells expanded")
     lines.extend(f"note       {note}" for note in result.notes)
