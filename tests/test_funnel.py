@@ -149,6 +149,21 @@ def test_without_holes_the_route_is_the_optimum(seed):
     assert checked >= 6
 
 
+def test_past_the_tree_s_limit_the_grid_path_gives_the_same_chain(monkeypatch):
+    from mnhs_taichi.exact import bounds
+
+    free = without_holes(random_grid(np.random.default_rng(8), (30, 40), 0.35))
+    graph = CornerGraph(free)
+    cells = region_cells(free)
+    rng = np.random.default_rng(9)
+    pairs = [cells[rng.choice(len(cells), 2, replace=False)] for _ in range(8)]
+    from_tree = [grid_route(graph, free, a, b) for a, b in pairs]
+    monkeypatch.setattr(bounds, "RUN_TREE_LIMIT", 0)
+    for (a, b), tree in zip(pairs, from_tree):
+        vertices, length, expanded = grid_route(graph, free, a, b)
+        assert np.array_equal(vertices, tree[0]) and length == tree[1] and expanded > 0 == tree[2]
+
+
 def test_on_a_maze_of_wide_corridors_the_route_is_the_search_s():
     free = parse_map(MOVINGAI / "maze512-4-0.map")[:96, :96]
     graph = CornerGraph(free)

@@ -7,6 +7,10 @@ import math
 
 import numpy as np
 
+RUN_TREE_LIMIT = 1 << 19   # runs: up to this many, a map without holes finds its chain in the runs' tree
+                           # (built once a map, in Python); beyond, from the grid path, which on such
+                           # a map crosses the same chain once its loops are cut
+
 
 def grid_bound(kernel, grid: np.ndarray, points: np.ndarray, goal: np.ndarray,
                beyond: float = math.inf) -> np.ndarray:
@@ -40,8 +44,9 @@ def grid_route(graph, free: np.ndarray, source, target, should_stop=None):
     """A path between the cell centres ``source`` and ``target`` from the grid: the chain of runs
     (rows of free cells, ``funnel.py``) between their cells, pulled tight through it
     (``funnel.pulled``), walked by the exact sight test, then pulled on where that rule sees past
-    the runs (``taut.pull``). On a map without holes the chain is the runs' tree path; elsewhere it
-    is the runs the compiled 8-connected grid A*'s path crosses. ``(vertices (K, 2) int64 doubled,
+    the runs (``taut.pull``). On a map without holes the chain is the runs' tree path (up to
+    ``RUN_TREE_LIMIT`` runs); elsewhere it is the runs the compiled 8-connected grid A*'s path
+    crosses. ``(vertices (K, 2) int64 doubled,
     length px, expanded)``, a path and so an upper bound on the optimum, ``expanded`` the grid
     search's count (0 on the tree); None where there is no path or an end is no cell centre.
     ``graph``: the ``corners.CornerGraph`` of ``free``; ``should_stop`` is polled by the search."""
@@ -55,7 +60,7 @@ def grid_route(graph, free: np.ndarray, source, target, should_stop=None):
         return None
     cells = ((ends - 3) // 2)   # doubled centre 2 (c + 1) + 1 -> cell c
     label, expanded = graph.runs[0], 0
-    if graph.simply_connected:
+    if graph.simply_connected and len(graph.runs[1]) <= RUN_TREE_LIMIT:
         first, last = (int(label[y + 1, x + 1]) for x, y in cells.tolist())
         chain = tree_chain(graph.run_tree, first, last) if first >= 0 and last >= 0 else None
     else:

@@ -232,7 +232,7 @@ def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: Cor
     if under is None:
         route = grid_route(graph, free, source, target, should_stop)
         if route is not None and graph.simply_connected and is_taut(graph, route[0]):
-            return route
+            return route[0], route[1], 0   # no corner expanded
     reach = under if under is not None else (route[1] if route is not None else math.inf)
     search = CornerSearch(graph, source, target, should_stop, beyond=reach * (1.0 + 1e-9) + 1e-6)
     if under is not None:

@@ -22,11 +22,12 @@ import numpy as np
 
 def runs(grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The runs of a padded ``grid`` (uint8, 1 = free, an obstacle border): ``(label, row, first,
-    end)``, ``label`` (H, W) int64 each free cell's run (-1 on obstacles), then each run's row and
+    end)``, ``label`` (H, W) int32 each free cell's run (-1 on obstacles), then each run's row and
     its columns [first, end)."""
     free = grid.astype(bool)
     starts = free & ~np.pad(free, ((0, 0), (1, 0)))[:, :-1]
-    label = np.where(free, np.cumsum(starts.ravel()).reshape(free.shape) - 1, -1)
+    label = np.cumsum(starts.ravel(), dtype=np.int32).reshape(free.shape) - 1
+    label[~free] = -1
     ends = free & ~np.pad(free, ((0, 0), (0, 1)))[:, 1:]
     row, first = np.divmod(np.flatnonzero(starts), grid.shape[1])
     end = np.flatnonzero(ends) % grid.shape[1] + 1
