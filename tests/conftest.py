@@ -53,3 +53,13 @@ def obstacle_gap(shape, centre, size, radius, point):
         return np.hypot(offset[..., 0], offset[..., 1]) - size - radius
     d = np.maximum(np.abs(offset) - np.asarray(size) / 2, 0.0)
     return np.hypot(d[..., 0], d[..., 1]) - radius
+
+
+def corner_search(graph, source, target):
+    """The exact corner search's own answer on ``graph`` (a ``CornerGraph``; ``shortest_path`` may
+    answer by the grid route instead): ``(vertices, length)``, an empty path and inf where none."""
+    from mnhs_taichi.exact.corners import CornerSearch
+
+    search = CornerSearch(graph, source, target)
+    path, cost = search.run()
+    return (search.points[path] if path else np.zeros((0, 2), dtype=np.int64)), cost

@@ -8,12 +8,12 @@ from collections import deque
 import cv2
 import numpy as np
 import pytest
-from conftest import MOVINGAI, random_grid
+from conftest import MOVINGAI, corner_search, random_grid
 
 from kernels import corners as kernel
 from mnhs_taichi.exact import funnel
 from mnhs_taichi.exact.bounds import grid_route
-from mnhs_taichi.exact.corners import CornerGraph, CornerSearch, shortest_path
+from mnhs_taichi.exact.corners import CornerGraph, shortest_path
 from mnhs_taichi.exact.taut import is_taut
 from mnhs_taichi.maps.movingai import parse_map
 from mnhs_taichi.oracles.rectangles import any_angle_optimum
@@ -33,12 +33,6 @@ def region_cells(free: np.ndarray) -> np.ndarray:
     _, label, stats, _ = cv2.connectedComponentsWithStats(free.astype(np.uint8), connectivity=4)
     biggest = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
     return np.argwhere(label == biggest)[:, ::-1] + 0.5
-
-
-def corner_search(graph: CornerGraph, source, target):
-    search = CornerSearch(graph, source, target)
-    path, cost = search.run()
-    return (search.points[path] if path else np.zeros((0, 2), dtype=np.int64)), cost
 
 
 def test_runs_are_the_rows_stretches_of_free_cells():

@@ -4,10 +4,10 @@ same length to the last bit, or no answer."""
 
 import numpy as np
 import pytest
-from conftest import MOVINGAI
+from conftest import MOVINGAI, corner_search
 
 from mnhs_taichi.exact import polish
-from mnhs_taichi.exact.corners import CornerGraph, CornerSearch, clear_of_corners
+from mnhs_taichi.exact.corners import CornerGraph, clear_of_corners
 from mnhs_taichi.exact.taut import simply_connected, taut_optimum
 from mnhs_taichi.geometry import path_length
 from mnhs_taichi.maps.movingai import parse_map
@@ -18,14 +18,6 @@ pytestmark = pytest.mark.usefixtures("taichi_cpu")
 
 def padded(free: np.ndarray) -> np.ndarray:
     return CornerGraph(free).grid   # the map padded with obstacle, 1 = free
-
-
-def corner_search(graph: CornerGraph, source, target):
-    """The corner search's own answer (``shortest_path`` takes the grid route first on these maps):
-    ``(vertices, length)``, an empty path and inf where there is none."""
-    search = CornerSearch(graph, source, target)
-    path, cost = search.run()
-    return (search.points[path] if path else np.zeros((0, 2), dtype=np.int64)), cost
 
 
 def test_holes_are_obstacles_the_free_space_goes_round():

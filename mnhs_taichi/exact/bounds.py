@@ -46,9 +46,9 @@ def grid_route(graph, free: np.ndarray, source, target, should_stop=None):
     (``funnel.pulled``), walked by the exact sight test, then pulled on where that rule sees past
     the runs (``taut.pull``). On a map without holes the chain is the runs' tree path (up to
     ``RUN_TREE_LIMIT`` runs); elsewhere it is the runs the compiled 8-connected grid A*'s path
-    crosses. ``(vertices (K, 2) int64 doubled,
-    length px, expanded)``, a path and so an upper bound on the optimum, ``expanded`` the grid
-    search's count (0 on the tree); None where there is no path or an end is no cell centre.
+    crosses. ``(vertices (K, 2) int64 doubled, length px, expanded)``, a path and so an upper bound
+    on the optimum, ``expanded`` the grid search's count (0 on the tree); None where there is no
+    path or an end is no cell centre.
     ``graph``: the ``corners.CornerGraph`` of ``free``; ``should_stop`` is polled by the search."""
     from kernels import corners as kernel
     from mnhs_taichi.exact.funnel import channel, pulled, tree_chain

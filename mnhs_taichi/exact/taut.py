@@ -18,6 +18,8 @@ path, the same vertices and the same length.
 import cv2
 import numpy as np
 
+from mnhs_taichi.exact.bounds import polyline_length
+
 SNAP = 0.3   # px: a bend this close to a convex corner (each way) is taken to bend at it
 
 
@@ -95,7 +97,6 @@ def taut_optimum(graph, path: np.ndarray):
     points, found by pulling ``path`` taut; None where the region has holes or the pulled path is not
     taut (then only a search can tell)."""
     from kernels import corners as kernel
-    from mnhs_taichi.exact.bounds import polyline_length
 
     if not simply_connected(graph.grid):
         return None
