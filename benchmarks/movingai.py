@@ -10,10 +10,12 @@ For every row (or every K-th): the exact optimum (from the independent reference
   planner's path; a path within 1e-6 of the optimum counts as in it, a tie), and whether its EA
   ran leg by leg (``legs.py``);
 - the exact planner of this project (``planner="exact"``): its time and whether it matches the
-  reference to 1e-6, twice: as the app runs it (one query, corners expanded lazily), and on the map
-  prepared for many queries (``mnhs_taichi.exact.prepare``: the sparse visibility graph built once
-  per map, after that map's rows, its build time in the summary, as Polyanya's mesh is built once);
-- 8-connected grid MNHS with alpha = 1 (A*): its time;
+  reference to 1e-6, twice: as the app runs it (one query: the grid route or the interval search,
+  ``exact/intervals.py``), and on the map prepared for many queries (``mnhs_taichi.exact.prepare``:
+  the sparse visibility graph built once per map, after that map's rows, its build time in the
+  summary, as Polyanya's mesh is built once);
+- 8-connected grid MNHS with alpha = 1 (A*): its time; the corner search alone (the exact planner
+  off the CPU backend, ``shortest_path(..., corners=True)``): its time, its length checked;
 - with ``--polyanya BIN --meshes DIR``: Polyanya (Cui, Harabor and Grastien, IJCAI 2017), the exact
   any-angle planner on navigation meshes, on the same rows in the same run, and our two planners'
   times as ratios to its time. ``BIN`` is its scenario runner, built by the user from a public copy,
@@ -42,6 +44,7 @@ import numpy as np
 from mnhs_taichi import PlannerConfig, plan
 from mnhs_taichi.output.files import write_atomic
 from mnhs_taichi.exact import prepare, shortest_path
+from mnhs_taichi.exact.corners import corner_graph
 from mnhs_taichi.geometry.homotopy import obstacle_points, same_class
 from mnhs_taichi.maps import load_map
 
@@ -56,6 +59,19 @@ def timed(grid_map, row, config: PlannerConfig, seed: int):
     t0 = time.perf_counter()
     result = plan(grid_map, tuple(row["start"]), tuple(row["goal"]), config, seed=seed)
     return result, time.perf_counter() - t0
+
+
+def timed_corner_search(free, row) -> float:
+    """Seconds of ``shortest_path(..., corners=True)`` on the row: the corner search, as the exact
+    planner runs it off the CPU backend (the interval search's reference)."""
+    ends = [(row[k][0] + 0.5, row[k][1] + 0.5) for k in ("start", "goal")]
+    t0 = time.perf_counter()
+    vertices, length, _ = shortest_path(free, *ends, graph=corner_graph(free), corners=True)
+    seconds = time.perf_counter() - t0
+    if abs(length - row["exact"]) > 1e-6 * row["exact"] + 2e-6:
+        raise SystemExit(f"movingai.py: error: the corner search gives {length} on {row['map']} "
+                         f"{row['scen_index']}")
+    return seconds
 
 
 def polyanya(binary: Path, meshes: Path, rows) -> dict:
@@ -122,8 +138,8 @@ def main(argv=None) -> int:
 
     header = ("| map | scen | exact px | default / exact | EA / exact | optimal class | legs | fallback | default s "
               "| stages s (seed, generations, refine) | exact planner s | exact ok | prepared exact ms | prepared ok "
-              "| grid A* s |")
-    rule = "|---|---:|---:|---:|---:|---|---|---|---:|---|---:|---|---:|---|---:|"
+              "| grid A* s | corner search s |")
+    rule = "|---|---:|---:|---:|---:|---|---|---|---:|---|---:|---|---:|---|---:|---:|"
     if rival:
         header += (" Polyanya ms | Polyanya / exact | exact / Polyanya time | prepared exact / Polyanya time "
                    "| default / Polyanya time |")
@@ -133,7 +149,7 @@ def main(argv=None) -> int:
     in_class, by_kind, slower = 0, {}, []
     ratios, ea_ratios, fallbacks, times, exact_times, grid_times, mismatches = [], [], 0, [], [], [], 0
     rival_times, rival_lengths, exact_over, prepared_over, default_over = [], [], [], [], []
-    prepared_times, builds = [], {}
+    prepared_times, builds, corner_times = [], {}, []
 
     def matches(result, exact):
         return abs(result.length - exact) <= 1e-6 * exact + 2e-6
@@ -145,13 +161,14 @@ def main(argv=None) -> int:
             fused, t_fused = timed(grid_map, row, PlannerConfig(), args.seed)
             ours, t_exact = timed(grid_map, row, PlannerConfig(planner="exact"), args.seed)
             _grid, t_grid = timed(grid_map, row, PlannerConfig(planner="mnhs", alpha=1), args.seed)
-            cells.append((fused, t_fused, ours, t_exact, t_grid))
+            t_corners = timed_corner_search(grid_map.free, row)
+            cells.append((fused, t_fused, ours, t_exact, t_grid, t_corners))
             print(f"[{len(times) + len(cells)}/{len(rows)}] {name} {row['scen_index']}: default {t_fused:.2f} s, "
                   f"exact {t_exact:.3f} s", file=sys.stderr, flush=True)
         t0 = time.perf_counter()
         visibility = prepare(grid_map)
         builds[name] = (time.perf_counter() - t0, len(visibility.nodes), visibility.edges)
-        for row, (fused, t_fused, ours, t_exact, t_grid) in zip(mine, cells):
+        for row, (fused, t_fused, ours, t_exact, t_grid, t_corners) in zip(mine, cells):
             prepared, t_prepared = timed(grid_map, row, PlannerConfig(planner="exact"), args.seed)
             exact = row["exact"]
             ratio = fused.length / exact
@@ -168,6 +185,7 @@ def main(argv=None) -> int:
             ratios.append(ratio)
             times.append(t_fused)
             exact_times.append(t_exact)
+            corner_times.append(t_corners)
             prepared_times.append(t_prepared)
             grid_times.append(t_grid)
             fallbacks += fell_back
@@ -181,7 +199,7 @@ def main(argv=None) -> int:
                     f"{ea_ratio:.4f} | {'yes' if optimal_class else 'no'} | {f'beta {fused.beta}' if in_legs else 'no'} | "
                     f"{'yes' if fell_back else 'no'} | {t_fused:.2f} | {stages} | {t_exact:.3f} | "
                     f"{'yes' if matches(ours, exact) else 'NO'} | {1e3 * t_prepared:.2f} | "
-                    f"{'yes' if matches(prepared, exact) else 'NO'} | {t_grid:.3f} |")
+                    f"{'yes' if matches(prepared, exact) else 'NO'} | {t_grid:.3f} | {t_corners:.3f} |")
             if rival:
                 t_rival, rival_length = rival[name, row["scen_index"]]
                 rival_times.append(t_rival)
@@ -209,6 +227,9 @@ def main(argv=None) -> int:
         (f"- exact planner: {2 * n - mismatches} of {2 * n} runs equal to the reference to 1e-6; one query (lazy) "
          f"{spread(exact_times, lambda v: f'{v:.3f} s')}; on the prepared map "
          f"{spread(prepared_times, lambda v: f'{1e3 * v:.1f} ms')}"),
+        (f"- the corner search alone (the exact planner off the CPU backend): "
+         f"{spread(corner_times, lambda v: f'{v:.3f} s')}; exact planner / corner search time: "
+         f"{spread([a / b for a, b in zip(exact_times, corner_times)], lambda v: f'{v:.3f}')}"),
         ("- preparing a map for exact queries (corners, visibility edges, seconds): "
          + "; ".join(f"{name.removesuffix('.map')} {c}, {e}, {t:.2f} s" for name, (t, c, e) in builds.items())),
         (f"- grid A* (MNHS alpha 1, 8-connected): {spread(grid_times, lambda v: f'{v:.3f} s')}; "

@@ -52,7 +52,9 @@ def run(arch: str) -> dict:
     out["segments"] = los.segments_free(free, a, b)
     out["segments_skip"] = los.segments_free(free, a, b, clearance=field)
     graph = CornerGraph(free)
-    vertices, length, expanded = shortest_path(free, np.array([1.5, 1.5]), np.array([198.5, 158.5]), graph=graph)
+    # The corner search's kernels on every backend (on the CPU the interval search would answer).
+    ends = np.array([1.5, 1.5]), np.array([198.5, 158.5])
+    vertices, length, expanded = shortest_path(free, *ends, graph=graph, corners=True)
     out["exact_path"], out["exact_length"], out["exact_expanded"] = np.asarray(vertices), np.array(length), np.array(expanded)
     for connectivity in (8, 16):   # the compiled search where the backend runs it (the CPU), else the host's loop
         found = mnhs_grid(free, (1, 1), (198, 158), alpha=1, connectivity=connectivity, record=True, core="auto")

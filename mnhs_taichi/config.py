@@ -35,8 +35,9 @@ class PlannerConfig:
     beta: int = _param(5, "waypoints per individual (paper: 5)")
     population: int = _param(125, "individuals per generation (paper: 125)")
     generations: int = _param(100, "generations (paper: 100)")
-    stall: int = _param(15, "stop when the best path has not got shorter in this many generations (0: run every "
-                            "generation, as the paper; one graph per individual only)")
+    stall: int = _param(15, "stop when the best path has not got shorter in this many generations (one graph "
+                            "per individual), or at the first path in legs on a map without holes (0: run "
+                            "every generation, as the paper)")
     elite: int = _param(2, "elite count, copied unchanged (paper: 2)")
     crossover: float = _param(0.78, "share of non-elite children made by crossover (paper: 0.78)")
     mutation: float = _param(0.06, "mutation rate: Gaussian scale as a share of the frame (paper: 0.06)")

@@ -187,7 +187,8 @@ def test_one_config_problem_line_lists_every_problem(bad_files):
 @pytest.mark.slow
 def test_ctrl_c_stops_after_the_generation_and_keeps_a_valid_recording(tmp_path):
     out = tmp_path / "stopped.rrd"
-    process = start_app("--map", "maze.png", "--generations", "5000", "--out", out)
+    # --stall 0: every generation (the maze has no holes: else the first with a path ends the run)
+    process = start_app("--map", "maze.png", "--generations", "5000", "--stall", "0", "--out", out)
     wait_until(lambda: any(p.stat().st_size > 200_000 for p in tmp_path.glob(".stopped.rrd.*.tmp")),
                "generations in the temporary recording")
     process.send_signal(signal.SIGINT)

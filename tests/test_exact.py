@@ -88,10 +88,15 @@ def _check_row(movingai_maps, row):
     return result
 
 
+@pytest.mark.parametrize("search", ["intervals", "corners"])
 @pytest.mark.parametrize("row", [r for r in ROWS if r["map"] in ("den312d.map", "Berlin_0_256.map",
                                                                  "32room_000.map")],
                          ids=lambda r: f'{r["map"]}:{r["scen_index"]}')
-def test_exact_optima_small_maps(taichi_cpu, movingai_maps, row):
+def test_exact_optima_small_maps(taichi_cpu, movingai_maps, row, search, monkeypatch):
+    from mnhs_taichi.exact import corners
+
+    if search == "corners":   # the search off the CPU backend (and between lattice points)
+        monkeypatch.setattr(corners, "on_cpu", lambda: False)
     _check_row(movingai_maps, row)
 
 
@@ -171,7 +176,7 @@ def test_the_app_runs_the_exact_planner(tmp_path):
     out = tmp_path / "exact.rrd"
     run = run_app("--map", image, "--planner", "exact", "--out", out)
     assert run.returncode == 0, run.stderr
-    assert "found" in run.stdout and "corners expanded" in run.stdout
+    assert "found" in run.stdout and "intervals expanded" in run.stdout
     recording = read_recording(out)
     assert recording["/map/final/path"]["static"] and "sim_time" in recording["/map/robot"]["timelines"]
     # A wall from the border, no holes: the grid route is the optimum, and the summary says so.
@@ -215,6 +220,7 @@ def test_a_batch_with_more_edges_than_room_is_split(taichi_cpu, monkeypatch):
         overflows.append(found is None)
         return found
 
+    monkeypatch.setattr(exact, "on_cpu", lambda: False)   # the corner search, not the interval search
     monkeypatch.setattr(exact, "HIT_CAPACITY", 1)   # room for one node's edges only
     monkeypatch.setattr(exact, "grid_route", lambda *args: None)   # no bound: a wide search
     monkeypatch.setattr(corners, "expand", counting)

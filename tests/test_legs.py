@@ -17,6 +17,7 @@ from mnhs_taichi.engine.legs import LEG, Corners, Legs, leg_cuts
 from mnhs_taichi.search.mnhs import mnhs_graph
 from mnhs_taichi.search.batch import gaps, mnhs_batch
 from mnhs_taichi.engine.planner import Planner
+from mnhs_taichi.maps.grid import without_holes
 
 
 @pytest.mark.parametrize("alpha", [1, 2, 3])
@@ -97,7 +98,8 @@ def test_the_work_per_generation_grows_with_the_route_not_with_beta_squared(turn
 def test_the_best_route_of_the_leg_wise_ea_never_gets_longer(taichi_cpu):
     m = load_map(MOVINGAI / "maze512-4-0.map")
     row = exact_optimum("maze512-4-0.map", 195)
-    result = plan(m, tuple(row["start"]), tuple(row["goal"]), PlannerConfig(refine=False), seed=1)
+    # stall 0: every generation, though the maze has no holes (there the first with a path ends a run)
+    result = plan(m, tuple(row["start"]), tuple(row["goal"]), PlannerConfig(refine=False, stall=0), seed=1)
     best = [record.best for record in result.history]
     assert len(best) == 20    # a fifth of the paper's 100 generations
     assert all(b <= a + 1e-9 for a, b in pairwise(best))
@@ -139,6 +141,27 @@ def test_a_maze_route_longer_than_beta_max_is_held_by_the_ea_in_legs_never_a_fal
     assert math.isfinite(result.ea_length)            # an EA path passed the float64 check
     # Never shorter than the independent exact optimum (no corner cut), within 0.1 % of it.
     assert row["exact"] * (1 - 1e-9) <= path_length(result.path) <= row["exact"] * 1.001
+
+
+def test_on_a_map_without_holes_the_first_generation_with_a_path_is_the_last(taichi_cpu):
+    # One homotopy class: the polish pulls any path to the optimum, so the EA stops once it holds one.
+    m = load_map(MOVINGAI / "maze512-1-0.map")
+    row = exact_optimum("maze512-1-0.map", 1196)
+    result = plan(m, tuple(row["start"]), tuple(row["goal"]), seed=0)
+    assert len(result.history) == 1 and math.isfinite(result.history[0].best)
+    assert any(note.startswith("stopped at generation 1: the map has no holes") for note in result.notes)
+    assert result.length == pytest.approx(row["exact"], rel=1e-6)
+    assert validate_path(m.free, result.path)
+    free = m.free.copy()   # a wall cell between two corridors opened: a loop round a piece of wall
+    for y, x in np.argwhere(~free[1:-1, 1:-1]) + 1:
+        if free[y, x - 1] and free[y, x + 1]:
+            free[y, x] = True
+            if not without_holes(free):
+                break
+            free[y, x] = False
+    assert not without_holes(free)
+    held = plan(free, tuple(row["start"]), tuple(row["goal"]), PlannerConfig(generations=10), seed=0)
+    assert len(held.history) == 2 and not any("no holes" in note for note in held.notes)
 
 
 def test_suggest_needs_one_graph_per_individual(taichi_cpu):

@@ -69,7 +69,7 @@ def test_without_legs_beta_grows_to_beta_max_and_the_seed_path_is_the_fallback()
 
 def test_a_leg_wise_run_starts_again_from_a_new_seed_after_update_map():
     free = paper_map("switchback").copy()
-    planner = Planner(free, config=PlannerConfig(generations=15))
+    planner = Planner(free, config=PlannerConfig(generations=15, stall=0))   # no holes: else one generation
     for _ in range(2):
         planner.step()
     assert planner.strategy.individuals_per_leg == 24

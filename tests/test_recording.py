@@ -73,7 +73,8 @@ def test_the_config_records_what_ran_beside_what_was_asked_and_progress_counts_i
     from mnhs_taichi import Observers
 
     recorder = RerunRecorder(out)
-    result = plan(free, config=PlannerConfig(), seed=0, observer=Observers(recorder, progress))
+    # stall 0: every generation (on this map without holes the first with a path would end the run)
+    result = plan(free, config=PlannerConfig(stall=0), seed=0, observer=Observers(recorder, progress))
     recorder.close()
     config = json.loads(component(out, "/config", "TextDocument:text")[0][0].split("```json\n")[1].split("\n```")[0])
     # The maze's route is evolved leg by leg: 24 individuals a leg for a fifth of the 100 generations.
@@ -81,3 +82,12 @@ def test_the_config_records_what_ran_beside_what_was_asked_and_progress_counts_i
     assert config["effective"] == {"beta": result.beta, "generations": len(result.history), "population": 24,
                                    "leg_wise": True}
     assert len(result.history) == 20 and progress.total == 20
+    # By default the maze (no holes) ends at its first generation with a path: the config says so.
+    out = tmp_path / "stopped.rrd"
+    recorder = RerunRecorder(out)
+    result = plan(free, config=PlannerConfig(), seed=0, observer=recorder)
+    recorder.close()
+    text = component(out, "/config", "TextDocument:text")[-1][0]   # the last, as the viewer shows it
+    config = json.loads(text.split("```json\n")[1].split("\n```")[0])
+    assert len(result.history) == 1 and config["effective"]["generations"] == 1
+    assert config["generations"] == 100

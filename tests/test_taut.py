@@ -8,7 +8,8 @@ from conftest import MOVINGAI, corner_search
 
 from mnhs_taichi.exact import polish
 from mnhs_taichi.exact.corners import CornerGraph, clear_of_corners
-from mnhs_taichi.exact.taut import simply_connected, taut_optimum
+from mnhs_taichi.exact.taut import taut_optimum
+from mnhs_taichi.maps.grid import without_holes
 from mnhs_taichi.geometry import path_length
 from mnhs_taichi.maps.movingai import parse_map
 from mnhs_taichi.problem import Problem
@@ -22,27 +23,29 @@ def padded(free: np.ndarray) -> np.ndarray:
 
 def test_holes_are_obstacles_the_free_space_goes_round():
     room = np.ones((12, 12), dtype=bool)
-    assert simply_connected(padded(room))
+    assert without_holes(padded(room))
     post = room.copy()
     post[5:7, 5:7] = False
-    assert not simply_connected(padded(post))                 # a post: paths go either side
+    assert not without_holes(padded(post))                 # a post: paths go either side
     wall = room.copy()
     wall[0:8, 5] = False
-    assert simply_connected(padded(wall))                     # a wall from the border: one way round
+    assert without_holes(padded(wall))                     # a wall from the border: one way round
     pinch = room.copy()
     pinch[0:4, 5] = False
     pinch[4:8, 6] = False                                     # meets the wall at a corner only:
-    assert simply_connected(padded(pinch))                    # no way between (the corner rule)
+    assert without_holes(padded(pinch))                    # no way between (the corner rule)
     gap = room.copy()
     gap[0:4, 5] = False
     gap[5:8, 5] = False                                       # a free cell between: a way through
-    assert not simply_connected(padded(gap))
+    assert not without_holes(padded(gap))
+    for free in (room, post, wall, pinch, gap):                # the map itself: the same answer
+        assert without_holes(free) == without_holes(padded(free))
 
 
 def maze_window() -> np.ndarray:
     """64 x 64 of maze512-1-0: a perfect maze's walls reach its border, so no holes."""
     free = parse_map(MOVINGAI / "maze512-1-0.map")[100:164, 200:264]
-    assert simply_connected(padded(free))
+    assert without_holes(padded(free))
     return free
 
 

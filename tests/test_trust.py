@@ -110,7 +110,8 @@ def test_a_second_ctrl_c_ends_at_once_without_a_traceback(tmp_path):
 @pytest.mark.slow
 def test_ctrl_c_during_the_generations_stops_there(maps, tmp_path):
     out = tmp_path / "snake.rrd"
-    run, wait_for = start_on_a_terminal("--map", maps / "snake.png", "--out", out)
+    # --stall 0: all 20 generations (the snake has no holes: else the first with a path is the last)
+    run, wait_for = start_on_a_terminal("--map", maps / "snake.png", "--stall", "0", "--out", out)
     wait_for("planning:")   # the generations' bar: the seed search is over, the EA runs
     run.send_signal(signal.SIGINT)
     stdout, _ = run.communicate(timeout=120)

@@ -85,7 +85,8 @@ def test_prepared_queries_equal_the_lazy_planner(taichi_cpu, density):
             got = plan(free, s, g, EXACT)
             assert got.status is expected.status
             if expected.feasible:
-                assert got.length == pytest.approx(expected.length, rel=1e-12)
+                # The same optimum; a tie may touch other corners, each cleared by CORNER_OFFSET.
+                assert got.length == pytest.approx(expected.length, rel=1e-9, abs=1e-6)
                 assert validate_path(free, got.path)
                 compared += 1
         memo.forget()

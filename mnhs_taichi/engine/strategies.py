@@ -19,6 +19,8 @@ import numpy as np
 
 from mnhs_taichi.engine import ea, legs, seeding
 from mnhs_taichi.engine.fitness import Scorer, edge_weights, graph_points, ranking
+from mnhs_taichi.maps.grid import without_holes
+from mnhs_taichi.maps.memo import per_grid
 from mnhs_taichi.events import GenerationRecord, Snapshot
 
 
@@ -117,13 +119,21 @@ class LegWise:
         self.config = config
         self.legs = legs.Legs(route, beta, grown, config, rng, generations)
         self.beta = beta
+        self.one_class = per_grid("no holes", grown, without_holes)
 
     @property
     def individuals_per_leg(self) -> int:
         return self.legs.size
 
     def stalled(self, history) -> str:
-        return ""   # each leg has its generations (``legs.leg_generations``): no early stop
+        """Each leg has its generations (``legs.leg_generations``), except where the map has no holes
+        (and ``config.stall`` allows an early stop): every path is in the one homotopy class there,
+        so the first generation that holds one is the last, and refinement and the exact polish pull
+        it taut (a maze's route, 1,000 waypoints and more, in one generation instead of 20)."""
+        if not (self.one_class and self.config.stall > 0 and history and math.isfinite(history[-1].best)):
+            return ""
+        return (f"stopped at generation {history[-1].generation + 1}: the map has no holes, so every path is "
+                "in one homotopy class, and the polish pulls this one taut")
 
     def step(self, sight, source, target, generation: int, generations: int, pool) -> Outcome:
         found = self.legs.step(sight, self.config.alpha, self.config.stop, time.perf_counter)

@@ -1,25 +1,16 @@
 """``planner="exact"``: the exact any-angle optimum, the paper's beta -> infinity end.
 
 A shortest path among the obstacle squares bends only at convex obstacle corners: lattice points
-with exactly one of their four cells blocked (SPEC, "Engine"). So the optimum is a shortest path on
-the visibility graph of those corners, the start and the goal, found here by MNHS with one neuron
-(A*, ``search.core``) under the Euclidean heuristic, which is consistent on that graph.
-
-The grid route comes first (``bounds.grid_route``: a path pulled tight through a chain of rows of
-free cells, ``funnel.py``): where the map has no holes that chain is the only one, the route is the
-optimum once it is taut, and no search runs; else the chain is the one the compiled grid A*'s path
-crosses, and the route's length bounds the search from above.
-
-The graph is never built. Expanding a node is one launch of ``kernels/corners.py`` over every node
-at once, which keeps an edge only when it is
-
-- useful: the far node is open, and the edge improves its g and keeps g + h under the goal's g;
-- tangent at the far corner (both obstacle edges there on one side of the line) and taut at the
-  near one (the path turns around its obstacle cell, for the arrival direction the search has):
-  an optimal path does both at every bend (Oh & Leong's taut-path pruning);
-- in sight by the exact integer rule (touching allowed, diagonal pinch points closed);
-
-the cheap tests first, so the line-of-sight walk runs only for the few candidates left.
+with exactly one of their four cells blocked (SPEC, "Engine"): the optimum is a shortest path on
+the visibility graph of those corners, the start and the goal. Three searches find it
+(``shortest_path``). Where the map has no holes, the grid route (``bounds.grid_route``: a path
+pulled tight through the rows of free cells, ``funnel.py``) is the optimum once it is taut. Between
+cell centres on the CPU backend, Polyanya's interval search on those rows answers
+(``intervals.py``). Else the corner search (``CornerSearch``) runs, bounded by the grid route's
+length: the graph is never built; expanding a node is one launch of ``kernels/corners.py`` over
+every node at once, which keeps an edge only when it is useful (it improves the far node's g and
+keeps g + h under the goal's), tangent at the far corner and taut at the near one (Oh & Leong's
+taut-path pruning), and in sight by the exact integer rule, the cheap tests first.
 
 The optimum touches the corners it bends at. The path reported moves each of its corners, and every
 corner its segments touch on the way, ``CORNER_OFFSET`` px diagonally away from the corner's
@@ -33,14 +24,15 @@ import math
 
 import numpy as np
 
-from mnhs_taichi.maps.grid import cell_centre, clearance, convex_corners
+from mnhs_taichi.maps.grid import cell_centre, clearance, convex_corners, without_holes
 from mnhs_taichi.maps.memo import per_grid
 from mnhs_taichi.engine.oneshot import SearchPlanner
 from mnhs_taichi.search.core import SearchInterrupted
-from mnhs_taichi.runtime import ensure_started
+from mnhs_taichi.runtime import ensure_started, on_cpu
 from mnhs_taichi.exact import funnel
 from mnhs_taichi.exact.bounds import grid_bound, grid_route
-from mnhs_taichi.exact.taut import is_taut, simply_connected
+from mnhs_taichi.exact.intervals import interval_search
+from mnhs_taichi.exact.taut import is_taut
 
 CORNER_OFFSET = 1e-7   # px; the nearest a segment between lattice points passes a corner it misses is
                        # about 0.25 / map size px (2.5e-4 on 1000 px), far beyond this
@@ -85,8 +77,8 @@ class CornerGraph:
 
     @functools.cached_property
     def simply_connected(self) -> bool:
-        """Do the free cells enclose no obstacle (``taut.simply_connected``)?"""
-        return simply_connected(self.grid)
+        """Do the free cells enclose no obstacle (``grid.without_holes``)?"""
+        return without_holes(self.grid)
 
     @staticmethod
     def doubled(point) -> np.ndarray:
@@ -210,29 +202,37 @@ class CornerSearch:
 
 
 def shortest_path(free: np.ndarray, source, target, should_stop=None, graph: CornerGraph | None = None,
-                  under: float | None = None):
+                  under: float | None = None, corners: bool = False):
     """The exact shortest path between the points ``source`` and ``target`` (x, y) px, each a cell
     centre or a lattice point: ``(vertices (K, 2) int64 doubled, length px, expanded)``, vertices
     empty and length inf when there is none. ``should_stop`` is polled while it searches.
 
-    The grid route (``grid_route``) comes first: where the map has no holes and it is taut it is the
-    optimum (``taut.py``), and ``expanded`` is 0; else it bounds the optimal run from above, so its
-    expansions look only at corners that could still beat it. The heuristic is the larger of the
-    straight line and a lower bound from the grid (``grid_bound``: a maze's corridors, not the
-    crow's flight). Without a grid path (an end off the cell centres) a greedy run (f = g + 2 h, at
-    most ``GREEDY_LIMIT`` expansions) gives the bound instead, or the optimal run goes unbounded.
+    Where the map has no holes, the grid route (``grid_route``) comes first: once taut it is the
+    optimum (``taut.py``), and ``expanded`` is 0. Else, between cell centres on the CPU backend, the
+    interval search answers (``intervals.py``: Polyanya on the runs, ``expanded`` its nodes). The
+    corner search (A* on the convex corners, ``expanded`` its corners) answers the rest, bounded
+    from above by the grid route where there is one; its heuristic is the larger of the straight
+    line and a lower bound from the grid (``grid_bound``: a maze's corridors, not the crow's
+    flight). Without a grid path (an end off the cell centres) a greedy run (f = g + 2 h, at most
+    ``GREEDY_LIMIT`` expansions) gives the bound instead, or the optimal run goes unbounded.
     ``under``: the length of a path the caller has (the polish's own): only shorter ones are looked
-    for, none found is the empty answer, and the grid's bound is not needed."""
+    for, none found is the empty answer. ``corners``: the corner search only (a benchmark's)."""
     graph = graph if graph is not None else corner_graph(free)
-    if np.array_equal(graph.doubled(source), graph.doubled(target)):
-        return graph.doubled([source]), 0.0, 0   # already there
+    ends = graph.doubled([source, target])
+    if np.array_equal(ends[0], ends[1]):
+        return ends[:1], 0.0, 0   # already there
     ensure_started()
     if graph.visibility is not None and under is None:   # the map was prepared (``visibility.prepare``)
         return graph.visibility.shortest_path(source, target)
-    if under is None:
+    route = None
+    if under is None and graph.simply_connected and not corners:
         route = grid_route(graph, free, source, target, should_stop)
-        if route is not None and graph.simply_connected and is_taut(graph, route[0]):
-            return route[0], route[1], 0   # no corner expanded
+        if route is not None and is_taut(graph, route[0]):
+            return route[0], route[1], 0   # no search
+    if (ends % 2 == 1).all() and on_cpu() and not corners:
+        return interval_search(graph, ends[0], ends[1], math.inf if under is None else under, should_stop)
+    if under is None and route is None:
+        route = grid_route(graph, free, source, target, should_stop)
     reach = under if under is not None else (route[1] if route is not None else math.inf)
     search = CornerSearch(graph, source, target, should_stop, beyond=reach * (1.0 + 1e-9) + 1e-6)
     if under is not None:

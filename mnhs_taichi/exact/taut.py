@@ -15,20 +15,11 @@ corner search prunes with (``kernels/corners.py``): where it holds, the search's
 path, the same vertices and the same length.
 """
 
-import cv2
 import numpy as np
 
 from mnhs_taichi.exact.bounds import polyline_length
 
 SNAP = 0.3   # px: a bend this close to a convex corner (each way) is taken to bend at it
-
-
-def simply_connected(grid: np.ndarray) -> bool:
-    """True if the free cells of a padded ``grid`` (uint8, 1 = free, an obstacle border) enclose no
-    obstacle: its obstacle cells are one piece, cells that touch at a corner joined (a path cannot
-    pass between them, SPEC's corner rule)."""
-    count, _ = cv2.connectedComponents((grid == 0).astype(np.uint8), connectivity=8)
-    return count == 2   # the free cells (label 0) and one obstacle
 
 
 def pull(kernel, graph, points: np.ndarray, window: int = 8) -> np.ndarray | None:
@@ -98,7 +89,7 @@ def taut_optimum(graph, path: np.ndarray):
     taut (then only a search can tell)."""
     from kernels import corners as kernel
 
-    if not simply_connected(graph.grid):
+    if not graph.simply_connected:
         return None
     path = np.asarray(path, dtype=np.float64)
     points = candidates(graph, path)

@@ -141,6 +141,17 @@ def clearance(free: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(distance[1:-1, 1:-1], dtype=np.float32)
 
 
+def without_holes(free: np.ndarray) -> bool:
+    """Do the free cells of ``free`` (bool, or a padded uint8 grid, 1 = free) enclose no obstacle,
+    its obstacle cells and the outside one piece (cells that touch at a corner joined: a path cannot
+    pass between them, SPEC's corner rule)? Then every path between two cells is in one class."""
+    import cv2
+
+    outside = np.pad(np.asarray(free) == 0, 1, constant_values=True)
+    count, _ = cv2.connectedComponents(outside.astype(np.uint8), connectivity=8)
+    return count == 2   # the free cells (label 0) and one obstacle
+
+
 def convex_corners(free: np.ndarray) -> np.ndarray:
     """(H + 1, W + 1, 2) int64: at [y, x], for the lattice point (x, y) of ``free`` (H, W), the
     direction (sx, sy) = (+-1, +-1) from it to its one blocked cell where it is a convex obstacle

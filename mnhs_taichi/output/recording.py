@@ -79,6 +79,7 @@ class RerunRecorder:
         self.tmp = Path(tmp)
         self.speed = float(speed)
         self.context = dict(context or {})
+        self.config: dict = {}   # the config document, logged at the start and again after an early stop
         try:
             os.close(handle)
             self.rec = rr.RecordingStream("mnhs_taichi", recording_id=uuid.uuid4())
@@ -110,8 +111,12 @@ class RerunRecorder:
                                    "leg_wise": start.individuals != start.config.population}
         if grid_map.resolution is not None:
             config.update(resolution=grid_map.resolution, origin=list(grid_map.origin))
-        text = "```json\n" + json.dumps(config, indent=2) + "\n```"
-        rec.log("config", rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN), static=True)
+        self.config = config
+        self._log_config()
+
+    def _log_config(self) -> None:
+        text = "```json\n" + json.dumps(self.config, indent=2) + "\n```"
+        self.rec.log("config", self.rr.TextDocument(text, media_type=self.rr.MediaType.MARKDOWN), static=True)
 
     def on_generation(self, snap) -> None:
         rr, rec = self.rr, self.rec
@@ -137,6 +142,10 @@ class RerunRecorder:
                 rec.log(f"map/search/neuron_{neuron + 1}", rr.Points2D(cells + 0.5, radii=0.5, colors=[colour]))
 
     def on_finish(self, result) -> None:
+        effective = self.config.get("effective")
+        if effective is not None and result.history and len(result.history) != effective["generations"]:
+            effective["generations"] = len(result.history)   # an early stop: what ran, not what was planned
+            self._log_config()
         if not result.feasible:
             return
         final = self.rr.LineStrips2D([result.path], radii=3.5 * self.scale, colors=[COLOURS["final"]])

@@ -2,6 +2,8 @@
 
 import math
 
+from mnhs_taichi.runtime import on_cpu
+
 
 def _metres(grid_map, result) -> str:
     """The endpoints in the map frame's metres, on a map with a scale: the path's own ends (a metre
@@ -43,7 +45,9 @@ def summary(grid_map, result, arch: str, out, path_out=None) -> str:
     elif config.planner == "exact":
         how = "the route through the rows of free cells, pulled taut (no holes in the map: no search)"
         if result.expanded:
-            how = f"A* on the convex-corner visibility graph, {result.expanded} corners expanded"
+            how = (f"Polyanya's interval search on the rows of free cells, {result.expanded} intervals "
+                   "expanded" if on_cpu() else
+                   f"A* on the convex-corner visibility graph, {result.expanded} corners expanded")
         lines.append(f"search     exact: {how}")
     else:
         lines.append(f"search     grid MNHS, alpha {config.alpha}: {result.expanded} cells expanded")
