@@ -153,17 +153,19 @@ def without_holes(free: np.ndarray) -> bool:
 
 
 def convex_corners(free: np.ndarray) -> np.ndarray:
-    """(H + 1, W + 1, 2) int64: at [y, x], for the lattice point (x, y) of ``free`` (H, W), the
+    """(H + 1, W + 1, 2) int8: at [y, x], for the lattice point (x, y) of ``free`` (H, W), the
     direction (sx, sy) = (+-1, +-1) from it to its one blocked cell where it is a convex obstacle
     corner (exactly one of its four cells blocked, the outside of the map counted blocked), else
-    (0, 0). The corners a shortest path bends at (SPEC, "Engine")."""
-    blocked = np.pad(~np.asarray(free, dtype=bool), 1, constant_values=True).astype(np.int64)
+    (0, 0). The corners a shortest path bends at (SPEC, "Engine"). Bytes, not words: a 1000 x 1000
+    grid in a few ms (the exact planner's and refinement's first look at a map)."""
+    blocked = np.pad(~np.asarray(free, dtype=bool), 1, constant_values=True).view(np.int8)
     up_left, up_right = blocked[:-1, :-1], blocked[:-1, 1:]
     down_left, down_right = blocked[1:, :-1], blocked[1:, 1:]
     convex = up_left + up_right + down_left + down_right == 1
-    sx = np.where(convex, down_right + up_right - up_left - down_left, 0)
-    sy = np.where(convex, down_left + down_right - up_left - up_right, 0)
-    return np.stack([sx, sy], axis=-1)
+    out = np.zeros((*convex.shape, 2), dtype=np.int8)
+    out[..., 0] = np.where(convex, down_right + up_right - up_left - down_left, np.int8(0))
+    out[..., 1] = np.where(convex, down_left + down_right - up_left - up_right, np.int8(0))
+    return out
 
 
 def as_grid_map(m) -> GridMap:
