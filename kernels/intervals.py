@@ -1,25 +1,23 @@
-"""The exact planner's interval search (``mnhs_taichi/exact/intervals.py``) as one serial kernel:
-native code on the CPU backend.
+"""The exact planner's interval search (``mnhs_taichi/exact/intervals.py``) as one serial kernel,
+native code on the CPU backend; doubled padded coordinates, as ``corners.py``. ``portals``: every
+run's portals to the row below (rows [0, M)), then above ([M, 2M)), each (the run beyond, low x,
+high x), a run's in x order from ``offsets[k, 0]`` (below) and ``offsets[k, 1]`` (above).
 
-Doubled padded coordinates, as ``corners.py``. ``portals`` holds every run's portals to the row
-below (rows [0, M)), then to the row above (rows [M, 2M)), each (the run beyond, low x, high x),
-each run's in x order from ``offsets[k, 0]`` (below) and ``offsets[k, 1]`` (above) to the next run's.
-
-A node is a root (a lattice point, or the start) with its g, and an interval [xl, xr] on line
-``LINE`` seen from the root, the run beyond it entered in direction ``DIR`` (+1: toward +y). The
-other kinds: a walk (the root on the line itself, at a portal's end: it opens the run beyond and
-walks on along the line), the goal (its f is the path's length), and a mark (a corner the path bends at, never
-queued, only a parent). Roots keep their least g (``best``, one a lattice point); a node whose root
-has since been reached shorter is dropped. The search runs in slices of ``budget`` expansions, and
-stops to let the host grow the pool when fewer than ``reserve`` nodes are left. float64 and 32-bit
-integers; this module never starts Taichi.
+A node is a root (a lattice point, or the start) with its g and an interval [xl, xr] on line
+``LINE`` that the root sees, the run beyond entered in direction ``DIR`` (+1: toward +y). Other
+kinds: the start (it sees its whole run: every portal above and below; not counted as expanded),
+a walk (the root on the line, at a portal's end: it opens the run beyond and walks on along the
+line), the goal (f the path's length) and a mark (a bend: never queued, a parent). Roots keep their
+least g (``best``, one a lattice point); a node whose root was since reached shorter is dropped.
+Slices of ``budget`` expansions; a stop for the host to grow the pool when fewer than ``reserve``
+nodes are left. float64 and 32-bit integers; this module never starts Taichi.
 """
 
 import taichi as ti
 
 RUNNING, FOUND, EXHAUSTED, GROW, PAUSED = 0, 1, 2, 3, 4
 SIZE, COUNT, EXPANDED, STATUS, FINAL = 0, 1, 2, 3, 4              # state[...]
-INTERVAL, WALK_LEFT, WALK_RIGHT, GOAL, MARK = 0, 1, 2, 3, 4        # a node's kind
+INTERVAL, WALK_LEFT, WALK_RIGHT, GOAL, MARK, START = 0, 1, 2, 3, 4, 5   # a node's kind
 RX, RY, LINE, DIR, RUN, KIND, PARENT, ENDS = 0, 1, 2, 3, 4, 5, 6, 7  # ints[node, ...]; ENDS: 1 left, 2 right
 G, XL, XR = 0, 1, 2                                                # reals[node, ...]
 EPS = 1e-9   # doubled px: how near two interval ends count as one
@@ -212,26 +210,39 @@ def _expand_interval(offsets: I2, portals: I2, best: F1, ints: I2, reals: F2, he
 
 
 @ti.func
+def _see_all(offsets: I2, portals: I2, ints: I2, reals: F2, heap_f: F1, heap_i: I1, state: I1, i: ti.i32,
+             side: ti.i32, edge: ti.i32, tx: ti.f64, ty: ti.f64, bound: ti.f64):
+    """Every portal of node i's run on ``side`` (0: below, 1: above), on the line ``edge``, in sight
+    of its root (on that run's boundary or inside it): an interval node each, both ends corners."""
+    rx, ry, run, g = ints[i, RX], ints[i, RY], ints[i, RUN], reals[i, G]
+    d = 1 - 2 * side
+    for p in range(offsets[run, side], offsets[run + 1, side]):
+        lo = ti.cast(portals[p, 1], ti.f64)
+        hi = ti.cast(portals[p, 2], ti.f64)
+        f = g + _estimate(ti.cast(rx, ti.f64), ti.cast(ry, ti.f64), lo, hi, ti.cast(edge, ti.f64), d, tx,
+                          ty)
+        _queue(ints, reals, heap_f, heap_i, state, bound, f, INTERVAL, rx, ry, g, lo, hi, edge, d,
+               portals[p, 0], 3, i)
+
+
+@ti.func
 def _expand_walk(offsets: I2, portals: I2, best: F1, ints: I2, reals: F2, heap_f: F1, heap_i: I1, state: I1,
                  i: ti.i32, goal_run: ti.i32, tx: ti.f64, ty: ti.f64, stride: ti.i32, bound: ti.f64):
-    """Walk node i, its root on the line at the end of the portal into its run: the goal if the
-    run holds it; else the run's far portals, all in sight, and the walk on past the next portals."""
+    """Walk node i (its root on the line, at the end of the portal into its run): the goal, or the
+    run's far portals and the walk on. The start (``LINE``: its run's top): its portals, above first."""
     rx, ry, line, d = ints[i, RX], ints[i, RY], ints[i, LINE], ints[i, DIR]
     run, kind = ints[i, RUN], ints[i, KIND]
     g = reals[i, G]
     fx, fy = ti.cast(rx, ti.f64), ti.cast(ry, ti.f64)
-    far = line + 2 * d
     ahead = ti.select(d > 0, 0, 1)
-    if run == goal_run:
+    if kind == START:   # (the host answers a goal in the start's own run)
+        _see_all(offsets, portals, ints, reals, heap_f, heap_i, state, i, 1, line, tx, ty, bound)
+        _see_all(offsets, portals, ints, reals, heap_f, heap_i, state, i, 0, line + 2, tx, ty, bound)
+    elif run == goal_run:
         _queue(ints, reals, heap_f, heap_i, state, bound, g + _distance(fx, fy, tx, ty), GOAL, rx, ry, g, 0.0,
                0.0, line, d, -1, 0, i)
     else:
-        for p in range(offsets[run, ahead], offsets[run + 1, ahead]):
-            lo = ti.cast(portals[p, 1], ti.f64)
-            hi = ti.cast(portals[p, 2], ti.f64)
-            f = g + _estimate(fx, fy, lo, hi, ti.cast(far, ti.f64), d, tx, ty)
-            _queue(ints, reals, heap_f, heap_i, state, bound, f, INTERVAL, rx, ry, g, lo, hi, far, d,
-                   portals[p, 0], 3, i)
+        _see_all(offsets, portals, ints, reals, heap_f, heap_i, state, i, ahead, line + 2 * d, tx, ty, bound)
         left = ti.select(kind == WALK_LEFT, 1, 0)
         for p in range(offsets[run, 1 - ahead], offsets[run + 1, 1 - ahead]):
             x = ti.select(left == 1, portals[p, 2], portals[p, 1])
@@ -245,14 +256,12 @@ def _expand_walk(offsets: I2, portals: I2, best: F1, ints: I2, reals: F2, heap_f
 
 @ti.kernel
 def _kernel_search(offsets: I2, portals: I2, best: F1, ints: I2, reals: F2, heap_f: F1, heap_i: I1, state: I1,
-                   goal_run: ti.i32, gx: ti.i32, gy: ti.i32, stride: ti.i32, bound: ti.f64, budget: ti.i32,
+                   goal_run: ti.i32, tx: ti.f64, ty: ti.f64, stride: ti.i32, bound: ti.f64, budget: ti.i32,
                    reserve: ti.i32):
     ti.loop_config(serialize=True)
     for _ in range(1):
         status = RUNNING
         steps = 0
-        tx = ti.cast(gx, ti.f64)
-        ty = ti.cast(gy, ti.f64)
         while status == RUNNING:
             if state[SIZE] == 0:
                 status = EXHAUSTED
@@ -270,8 +279,9 @@ def _kernel_search(offsets: I2, portals: I2, best: F1, ints: I2, reals: F2, heap
                     status = FOUND
                     state[FINAL] = i
                 elif rx % 2 == 1 or reals[i, G] <= best[(ry // 2) * stride + rx // 2] + EPS:   # else its root
-                    steps += 1                                                               # was reached
-                    state[EXPANDED] += 1                                                     # shorter since
+                    if kind != START:                                                        # was reached
+                        steps += 1                                                           # shorter since
+                        state[EXPANDED] += 1
                     if kind == INTERVAL:
                         _expand_interval(offsets, portals, best, ints, reals, heap_f, heap_i, state, i,
                                          goal_run, tx, ty, stride, bound)
@@ -285,6 +295,6 @@ def search_slice(offsets, portals, best, ints, reals, heap_f, heap_i, state, goa
                  bound: float, budget: int, reserve: int) -> int:
     """Run the search of ``state`` for at most ``budget`` more expansions; returns its status
     (FOUND: ``state[FINAL]`` is the goal's node, EXHAUSTED, GROW: the pool needs more room, PAUSED)."""
-    _kernel_search(offsets, portals, best, ints, reals, heap_f, heap_i, state, int(goal_run), int(goal[0]),
-                   int(goal[1]), int(stride), float(bound), int(budget), int(reserve))
+    _kernel_search(offsets, portals, best, ints, reals, heap_f, heap_i, state, int(goal_run), float(goal[0]),
+                   float(goal[1]), int(stride), float(bound), int(budget), int(reserve))
     return int(state[STATUS])

@@ -107,20 +107,9 @@ def interval_search(graph, source: np.ndarray, target: np.ndarray, bound: float 
     heap_f, heap_i = np.zeros(capacity, dtype=np.float64), np.zeros(capacity, dtype=np.int32)
     best = np.full(m.points, math.inf)
     doubled_bound = 2.0 * bound if math.isfinite(bound) else math.inf
-    # The start's run sees all of its portals: the first nodes, queued by their estimate.
-    top = int(m.runs[start, 0])
-    firsts = [(p, -1, top) for p in range(m.offsets[start, 1], m.offsets[start + 1, 1])]
-    firsts += [(p, 1, top + 2) for p in range(m.offsets[start, 0], m.offsets[start + 1, 0])]
-    entries = []
-    for k, (p, d, line) in enumerate(firsts):
-        run, low, high = (int(v) for v in m.portals[p])
-        ints[k] = (sx, sy, line, d, run, kernel.INTERVAL, -1, 3)
-        reals[k] = (0.0, low, high)
-        entries.append((_estimate(sx, sy, low, high, line, d, tx, ty), k))
-    entries = [e for e in sorted(entries) if e[0] < doubled_bound]
-    for at, (f, k) in enumerate(entries):   # sorted: a heap already
-        heap_f[at], heap_i[at] = f, k
-    state = np.array([len(entries), len(firsts), 0, kernel.RUNNING, -1], dtype=np.int32)
+    # The start: its expansion queues every portal of its run.
+    ints[0] = (sx, sy, int(m.runs[start, 0]), 1, start, kernel.START, -1, 0)
+    state = np.array([1, 1, 0, kernel.RUNNING, -1], dtype=np.int32)   # the heap holds node 0, f = 0
     if should_stop is not None and should_stop():
         raise SearchInterrupted
     while True:
@@ -144,17 +133,6 @@ def interval_search(graph, source: np.ndarray, target: np.ndarray, bound: float 
         if root != vertices[-1]:
             vertices.append(root)
         node = int(ints[node, kernel.PARENT])
-    if vertices[-1] != (sx, sy):
-        vertices.append((sx, sy))
     vertices = np.array(vertices[::-1], dtype=np.int64)
     return vertices, polyline_length(vertices), expanded
 
-
-def _estimate(rx, ry, xl, xr, line, d, tx, ty) -> float:
-    """The kernel's heuristic (``kernels/intervals._estimate``) for the start's nodes."""
-    goal_y = ty if (ty - line) * d >= 0 else 2 * line - ty
-    cross = rx + (tx - rx) * (line - ry) / (goal_y - ry)
-    if xl <= cross <= xr:
-        return math.hypot(tx - rx, goal_y - ry)
-    p = min(max(cross, xl), xr)
-    return math.hypot(p - rx, line - ry) + math.hypot(tx - p, goal_y - line)
