@@ -231,6 +231,51 @@ def test_the_compiled_and_the_specialised_a_star_are_the_general_core(taichi_cpu
     assert found >= 2
 
 
+@pytest.mark.parametrize("alpha", [2, 3, 5])
+@pytest.mark.parametrize("connectivity,heuristic,stop", [
+    (8, "euclidean", "optimal"), (4, "euclidean", "first"), (8, "squared", "optimal"), (4, "squared", "first")])
+def test_the_compiled_mnhs_is_the_general_core(taichi_cpu, alpha, connectivity, heuristic, stop):
+    # Several neurons: the kernel's block list against the core's sorted list, step for step.
+    rng = np.random.default_rng(alpha * 10 + connectivity)
+    found = 0
+    for _ in range(8):
+        height, width = rng.integers(4, 45, size=2)
+        free = rng.random((height, width)) >= rng.uniform(0.1, 0.4)
+        free[0, 0] = free[-1, -1] = True
+        goal = (int(width) - 1, int(height) - 1)
+        one, two = (mnhs_grid(free, (0, 0), goal, alpha=alpha, connectivity=connectivity, heuristic=heuristic,
+                              stop=stop, record=True, core=core) for core in ("compiled", "general"))
+        assert one.status == two.status and one.cost == two.cost and one.expanded == two.expanded
+        assert np.array_equal(one.path, two.path) and np.array_equal(one.order, two.order)
+        assert np.array_equal(one.trace, two.trace)
+        found += two.status is SearchStatus.FOUND
+    assert found >= 3
+
+
+def test_the_compiled_mnhs_grows_its_blocks_runs_in_slices_and_is_a_moving_ai_optimum(taichi_cpu, movingai,
+                                                                                       monkeypatch):
+    from kernels import bands
+
+    from mnhs_taichi.search import compiled
+
+    statuses, search_slice = [], bands.mnhs_slice
+
+    def counting(*args, **kwargs):
+        statuses.append(search_slice(*args, **kwargs))
+        return statuses[-1]
+
+    grid = load_map(movingai / "random512-10-0.map").free
+    problem = max(read_scenarios(movingai / "random512-10-0.map.scen"), key=lambda p: p.optimal)
+    monkeypatch.setattr(compiled, "SLICE", 4096)
+    monkeypatch.setattr(bands, "mnhs_slice", counting)
+    one = mnhs_grid(grid, problem.start, problem.goal, alpha=2, core="compiled")
+    two = mnhs_grid(grid, problem.start, problem.goal, alpha=2, core="general")
+    assert bands.GROW in statuses and bands.PAUSED in statuses and statuses[-1] == bands.FOUND
+    assert one.cost == two.cost and one.expanded == two.expanded > 20_000
+    assert np.array_equal(one.path, two.path) and np.array_equal(one.order, two.order)
+    assert abs(one.cost - problem.optimal) <= movingai_tolerance(problem.optimal)
+
+
 def test_the_compiled_a_star_is_the_python_loop_16_connected_and_on_a_large_maze(taichi_cpu, movingai):
     # 16-connected (the seed search's moves) has no general-core twin: the Python loop is the reference.
     rng = np.random.default_rng(8)
@@ -249,13 +294,20 @@ def test_the_compiled_a_star_is_the_python_loop_16_connected_and_on_a_large_maze
     assert np.array_equal(one.path, two.path) and np.array_equal(one.order, two.order)
 
 
-def test_an_interrupt_reaches_the_compiled_search_between_slices(taichi_cpu, movingai):
+@pytest.mark.parametrize("alpha", [1, 2])
+def test_an_interrupt_reaches_the_compiled_search_between_slices(taichi_cpu, movingai, alpha, monkeypatch):
+    from mnhs_taichi.search import compiled
     from mnhs_taichi.search.core import SearchInterrupted
 
     maze = load_map(movingai / "maze512-1-0.map").free
     ys, xs = np.nonzero(maze)
+    ends = (int(xs[0]), int(ys[0])), (int(xs[-1]), int(ys[-1]))
     polls = []
     with pytest.raises(SearchInterrupted):
-        mnhs_grid(maze, (int(xs[0]), int(ys[0])), (int(xs[-1]), int(ys[-1])), alpha=1, core="compiled",
-                  interrupt=lambda: polls.append(1) or True)
+        mnhs_grid(maze, *ends, alpha=alpha, core="compiled", interrupt=lambda: polls.append(1) or True)
     assert len(polls) == 1   # the poll before the first expansion
+    monkeypatch.setattr(compiled, "SLICE", 1024)
+    with pytest.raises(SearchInterrupted):   # the third poll: after the second slice
+        mnhs_grid(maze, *ends, alpha=alpha, core="compiled",
+                  interrupt=lambda: polls.append(2) or polls.count(2) == 3)
+    assert polls.count(2) == 3

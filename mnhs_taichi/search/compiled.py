@@ -1,9 +1,10 @@
-"""The kernel adapter of the compiled grid A* (``kernels/gridsearch.py``): the host side of
-``core._search_grid_one``'s compiled twin, with the same result.
+"""The kernel adapters of the compiled grid searches: A* (``kernels/gridsearch.py``), the compiled
+twin of ``core._search_grid_one``, and MNHS with several neurons (``kernels/bands.py``), that of
+``core._search``; each with the same result as its twin.
 
-The search runs in slices of ``SLICE`` expansions (about 15 ms here), so ``interrupt`` is polled
-before the first and between them (the Python loop polls every 1024), and its heap starts at four
-entries a cell of the grid's side and doubles when a slice finds it full.
+A search runs in slices of ``SLICE`` expansions or steps (about 15 ms here), so ``interrupt`` is
+polled before the first and between them (the Python loops poll every 1024); its open list starts
+at four entries a cell of the grid's side and doubles when a slice finds it full.
 """
 
 import math
@@ -41,25 +42,13 @@ def grid_astar(cells: np.ndarray, source: int, target: int, moves: list, stride:
     (``squared`` or Euclidean), which is the caller's ``heuristic(node)`` computed in the kernel."""
     from kernels import gridsearch as kernel
 
+    cells, table, costs, g, parent, discovered = _start(cells, source, moves, interrupt)
     size = len(cells)
-    table = np.array([(o, x, y) for o, x, y, _ in moves], dtype=np.int32).reshape(-1, 3)
-    costs = np.array([c for *_, c in moves], dtype=np.float64)
-    g = np.full(size, math.inf)
-    parent = np.full(size, -1, dtype=np.int32)
     closed = np.zeros(size, dtype=np.uint8)
-    discovered = np.zeros(size + 1, dtype=np.int32)
     expanded = np.zeros(size, dtype=np.int32)
-    capacity = max(64, 4 * int(math.sqrt(size)) + len(moves))
-    heap = [np.zeros(capacity, np.float64), np.zeros(capacity, np.float64), np.zeros(capacity, np.int32),
-            np.zeros(capacity, np.int32)]
-    g[source] = 0.0
-    h = float(heuristic(source))
-    heap[0][0], heap[1][0], heap[2][0], heap[3][0] = h, -0.0, 0, source
-    discovered[0] = source
+    heap = _entries(max(64, 4 * int(math.sqrt(size)) + len(moves)))
+    heap[0][0], heap[1][0], heap[2][0], heap[3][0] = float(heuristic(source)), -0.0, 0, source
     state = np.array([1, 1, 0, 1, kernel.RUNNING], dtype=np.int32)
-    cells = np.ascontiguousarray(cells, dtype=np.uint8)
-    if interrupt is not None and interrupt():   # polled before the first expansion, as the Python loop does
-        raise SearchInterrupted
     while True:
         status = kernel.astar_slice(cells, table, costs, g, parent, closed, heap, discovered, expanded, state,
                                     target, stride, goal, squared, SLICE)
@@ -77,3 +66,74 @@ def grid_astar(cells: np.ndarray, source: int, target: int, moves: list, stride:
     if record:   # (step, neuron, node) rows, as the Python loop records them
         trace = np.stack([np.arange(done), np.zeros(done, np.int64), expanded[:done]], axis=1)
     return _finished(status == kernel.FOUND, source, target, g, parent, done, discovered[:seen], trace)
+
+
+def grid_mnhs(cells: np.ndarray, source: int, target: int, moves: list, stride: int, goal: tuple[int, int],
+              squared: bool, heuristic, alpha: int, stop: str, record: bool, interrupt=None) -> Found:
+    """MNHS with ``alpha`` neurons from ``source`` to ``target``, the arguments as :func:`grid_astar`'s;
+    ``stop``: ``"optimal"`` or ``"first"``, as ``core._search`` takes it."""
+    from kernels import bands as kernel
+
+    cells, table, costs, g, parent, discovered = _start(cells, source, moves, interrupt)
+    size = len(cells)
+    mark = np.zeros(size, dtype=np.uint8)
+    seq_of = np.zeros(size, dtype=np.int32)
+    trace = np.zeros((size, 3), dtype=np.int32)
+    count = max(2 * alpha * len(moves) + 2, 4 * int(math.sqrt(size)) // kernel.BLOCK)
+    pool = _entries(count * kernel.BLOCK)
+    blocks = [np.zeros(count, np.int32), np.zeros(count, np.int32), np.zeros(count, np.int32),
+              np.arange(count, dtype=np.int32)]
+    state = np.array([0, 1, 0, 1, kernel.RUNNING, 0, 0, count], dtype=np.int32)
+    mark[source] = kernel.OPEN
+    taken = np.zeros((alpha, 4), np.float64)
+    arguments = (table, costs, g, parent, mark, seq_of)
+    # The source's entry: block 0 holds it, the others are spare.
+    pool[0][0], pool[1][0], pool[2][0], pool[3][0] = float(heuristic(source)), 0.0, 0, source
+    blocks[1][0], blocks[2][0] = 1, 0
+    state[kernel.SIZE], state[kernel.BLOCKS], state[kernel.FREE] = 1, 1, count - 1
+    blocks[3][:count - 1] = np.arange(1, count)
+    while True:
+        status = kernel.mnhs_slice(cells, *arguments, pool, blocks, taken, discovered, trace, state, target,
+                                   stride, goal, squared, alpha, stop == "first", SLICE)
+        if status == kernel.GROW:
+            if state[kernel.EXPANDED] + alpha > len(trace):
+                trace = np.concatenate([trace, np.zeros_like(trace)])
+            if state[kernel.FREE] < alpha * len(moves) + 1:
+                old = len(blocks[0])
+                pool = [np.concatenate([part, np.zeros_like(part)]) for part in pool]
+                kept = blocks[3][:state[kernel.FREE]]
+                spare = np.concatenate([kept, np.arange(old, 2 * old, dtype=np.int32)])
+                blocks = [np.concatenate([part, np.zeros_like(part)]) for part in blocks[:3]] + [
+                    np.concatenate([spare, np.zeros(2 * old - len(spare), np.int32)])]
+                state[kernel.FREE] += old
+        elif status == kernel.PAUSED:
+            if interrupt is not None and interrupt():
+                raise SearchInterrupted
+        else:
+            break
+    done, seen = int(state[kernel.EXPANDED]), int(state[kernel.DISCOVERED])
+    rows = trace[:done].astype(np.int64) if record else None
+    return _finished(status == kernel.FOUND, source, target, g, parent, done, discovered[:seen], rows)
+
+
+def _start(cells: np.ndarray, source: int, moves: list, interrupt):
+    """What both searches start from: the grid, the move table and costs, g, parent and the
+    discovery order (the source first); ``interrupt`` polled before the first expansion, as the
+    Python loops do."""
+    size = len(cells)
+    table = np.array([(o, x, y) for o, x, y, _ in moves], dtype=np.int32).reshape(-1, 3)
+    costs = np.array([c for *_, c in moves], dtype=np.float64)
+    g = np.full(size, math.inf)
+    parent = np.full(size, -1, dtype=np.int32)
+    discovered = np.zeros(size + 1, dtype=np.int32)
+    g[source] = 0.0
+    discovered[0] = source
+    if interrupt is not None and interrupt():
+        raise SearchInterrupted
+    return np.ascontiguousarray(cells, dtype=np.uint8), table, costs, g, parent, discovered
+
+
+def _entries(capacity: int) -> list:
+    """Room for ``capacity`` open-list entries: (f, -g, seq, node) arrays."""
+    return [np.zeros(capacity, np.float64), np.zeros(capacity, np.float64), np.zeros(capacity, np.int32),
+            np.zeros(capacity, np.int32)]

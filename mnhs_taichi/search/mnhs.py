@@ -128,13 +128,14 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
     ``.path`` and ``.order`` are (K, 2) int cells (x, y); the cost is in cells. ``interrupt``: polled
     every 1024 steps, :class:`SearchInterrupted` when it returns True.
 
-    ``core`` is the search seam. With one neuron (A*), ``"compiled"`` runs the Taichi kernel of
-    ``kernels/gridsearch.py`` (``compiled.py``), ``"python"`` the specialised loop of ``core.py``,
-    ``"general"`` the general multi-neuron core: all three expand the same nodes in the same order.
-    ``"auto"`` picks the kernel when Taichi runs (or will start) on the CPU, where a serial kernel
-    is native code, and the Python loop on a GPU backend, where it would be one GPU thread (and
-    Vulkan devices may lack its float64); ``"compiled"`` on a GPU backend says so in one warning
-    and runs the Python loop. More neurons always run the general core.
+    ``core`` is the search seam. ``"compiled"`` runs a Taichi kernel (``compiled.py``): with one
+    neuron (A*) the binary heap of ``kernels/gridsearch.py``, with more the block list of
+    ``kernels/bands.py``. ``"python"`` runs the specialised A* loop of ``core.py`` (with more
+    neurons, the general core), ``"general"`` the general multi-neuron core: all expand the same
+    nodes in the same order. ``"auto"`` picks the kernel when Taichi runs (or will start) on the
+    CPU, where a serial kernel is native code, and the Python loop on a GPU backend, where it would
+    be one GPU thread (and Vulkan devices may lack its float64); ``"compiled"`` on a GPU backend
+    says so in one warning and runs the Python loop.
     """
     _check(alpha, stop)
     if core not in CORES:
@@ -183,13 +184,17 @@ def mnhs_grid(free: np.ndarray, start, goal, alpha: int = 2, connectivity: int =
 
     source = (start[1] + pad) * stride + start[0] + pad
     target = goal_y * stride + goal_x
-    kernel = specialised and core in ("compiled", "auto") and compiled.available(warn=core == "compiled")
+    kernel = core in ("compiled", "auto") and compiled.available(warn=core == "compiled")
     cells = None if kernel else bytes(padded)
-    if kernel:
-        moves = ([(o, 0, 0, 1.0) for o in straight] + [(o, x, y, SQRT2) for o, x, y in diagonal]
-                 + [(o, x, y, math.sqrt(5.0)) for o, x, y in knight])
-        found = compiled.grid_astar(padded, source, target, moves, stride, (goal_x, goal_y), heuristic == "squared",
-                                    h, record, interrupt)
+    moves = ([(o, 0, 0, 1.0) for o in straight] + [(o, x, y, SQRT2) for o, x, y in diagonal]
+             + [(o, x, y, math.sqrt(5.0)) for o, x, y in knight])
+    squared = heuristic == "squared"
+    if kernel and alpha == 1:
+        found = compiled.grid_astar(padded, source, target, moves, stride, (goal_x, goal_y), squared, h,
+                                    record, interrupt)
+    elif kernel:
+        found = compiled.grid_mnhs(padded, source, target, moves, stride, (goal_x, goal_y), squared, h, alpha,
+                                   stop, record, interrupt)
     elif specialised:   # A*: the specialised loop, the same expansions in the same order
         found = _search_grid_one(cells, source, target, straight, diagonal, h, record, interrupt, knight)
     else:
