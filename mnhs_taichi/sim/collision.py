@@ -21,8 +21,6 @@ import numpy as np
 from mnhs_taichi.sim.scenario import Obstacle
 
 
-_BROAD = 16   # boxes from which box_entry first drops the rows that cannot be met
-
 
 @dataclass(frozen=True)
 class Contact:
@@ -84,9 +82,11 @@ def box_entry(r0: np.ndarray, v: np.ndarray, half: np.ndarray, radius, duration:
     half = np.asarray(half, dtype=np.float64).reshape(-1, 2)
     v = np.broadcast_to(np.asarray(v, dtype=np.float64), r0.shape)
     rho = np.broadcast_to(np.asarray(radius, dtype=np.float64), (len(r0),))
-    if len(r0) > _BROAD and math.isfinite(duration):
+    if math.isfinite(duration):
         # Broad phase: every part below lies inside the box grown by the radius, so a row whose
         # motion's bounding box misses that box (with a margin far beyond rounding) cannot enter.
+        # Even with one or two rows it pays: most of the controller's tests meet nothing, and a
+        # dozen array operations answer them instead of a hundred.
         end = r0 + v * max(duration, 0.0)
         reach = half + rho[:, None]
         slack = 1e-9 * (1.0 + np.abs(r0) + np.abs(end) + reach)
