@@ -80,18 +80,17 @@ def grid_mnhs(cells: np.ndarray, source: int, target: int, moves: list, stride: 
     seq_of = np.zeros(size, dtype=np.int32)
     trace = np.zeros((size, 3), dtype=np.int32)
     count = max(2 * alpha * len(moves) + 2, 4 * int(math.sqrt(size)) // kernel.BLOCK)
+    # Block 0 holds the source's entry (its start 0, its end 1, first in the directory); the
+    # others are spare.
     pool = _entries(count * kernel.BLOCK)
-    blocks = [np.zeros(count, np.int32), np.zeros(count, np.int32), np.zeros(count, np.int32),
-              np.arange(count, dtype=np.int32)]
-    state = np.array([0, 1, 0, 1, kernel.RUNNING, 0, 0, count], dtype=np.int32)
+    pool[0][0], pool[1][0], pool[2][0], pool[3][0] = float(heuristic(source)), 0.0, 0, source
+    blocks = [np.zeros(count, np.int32) for _ in range(4)]   # start, end, directory, spare
+    blocks[1][0] = 1
+    blocks[3][:count - 1] = np.arange(1, count)
+    state = np.array([1, 1, 0, 1, kernel.RUNNING, 0, 1, count - 1], dtype=np.int32)
     mark[source] = kernel.OPEN
     taken = np.zeros((alpha, 4), np.float64)
     arguments = (table, costs, g, parent, mark, seq_of)
-    # The source's entry: block 0 holds it, the others are spare.
-    pool[0][0], pool[1][0], pool[2][0], pool[3][0] = float(heuristic(source)), 0.0, 0, source
-    blocks[1][0], blocks[2][0] = 1, 0
-    state[kernel.SIZE], state[kernel.BLOCKS], state[kernel.FREE] = 1, 1, count - 1
-    blocks[3][:count - 1] = np.arange(1, count)
     while True:
         status = kernel.mnhs_slice(cells, *arguments, pool, blocks, taken, discovered, trace, state, target,
                                    stride, goal, squared, alpha, stop == "first", SLICE)
