@@ -4,8 +4,8 @@ The search is ``search/core.py``'s ``_search`` step for step. Its open list, a l
 becomes an ordered list of blocks (as ``sortedcontainers`` keeps one): entries ``(f, -g, seq, node)``
 in ascending order, held in blocks of up to ``BLOCK`` sorted entries each (a block's entries lie
 between ``start`` and ``end`` of its slots) and a directory of the blocks in order. Finding an entry
-is a binary search over the blocks' first entries, then one in the block; inserting shifts at most
-a block; a full block splits in two. The neurons' band minima ("the first entry with f >= lo") are
+is a binary search over the blocks' first entries, then one in the block; an insert or a delete
+moves the shorter side of one block; a full block splits in two. The neurons' band minima ("the first entry with f >= lo") are
 the same two searches on f alone. Entries are unique by ``seq``, so the kernel takes the same
 entries in the same steps, expands the same nodes and returns the same path as the Python core.
 
