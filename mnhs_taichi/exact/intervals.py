@@ -35,6 +35,7 @@ import weakref
 import numpy as np
 
 from mnhs_taichi.exact.funnel import overlaps
+from mnhs_taichi.search.compiled import in_slices
 from mnhs_taichi.search.core import SearchInterrupted
 
 SLICE = 1 << 17          # expansions between two polls for an interrupt
@@ -112,17 +113,17 @@ def interval_search(graph, source: np.ndarray, target: np.ndarray, bound: float 
     state = np.array([1, 1, 0, kernel.RUNNING, -1], dtype=np.int32)   # the heap holds node 0, f = 0
     if should_stop is not None and should_stop():
         raise SearchInterrupted
-    while True:
-        status = kernel.search_slice(m.offsets, m.portals, best, ints, reals, heap_f, heap_i, state, goal,
-                                     (tx, ty), m.stride, doubled_bound, SLICE, m.reserve)
-        if status == kernel.GROW:
-            ints, reals, heap_f, heap_i = (np.concatenate([part, np.zeros_like(part)])
-                                           for part in (ints, reals, heap_f, heap_i))
-        elif status == kernel.PAUSED:
-            if should_stop is not None and should_stop():
-                raise SearchInterrupted
-        else:
-            break
+
+    def step() -> int:
+        return kernel.search_slice(m.offsets, m.portals, best, ints, reals, heap_f, heap_i, state, goal,
+                                   (tx, ty), m.stride, doubled_bound, SLICE, m.reserve)
+
+    def grow() -> None:
+        nonlocal ints, reals, heap_f, heap_i
+        ints, reals, heap_f, heap_i = (np.concatenate([part, np.zeros_like(part)])
+                                       for part in (ints, reals, heap_f, heap_i))
+
+    status = in_slices(kernel, step, grow, should_stop)
     expanded = int(state[kernel.EXPANDED])
     if status != kernel.FOUND:
         return none[0], math.inf, expanded

@@ -49,18 +49,18 @@ def grid_astar(cells: np.ndarray, source: int, target: int, moves: list, stride:
     heap = _entries(max(64, 4 * int(math.sqrt(size)) + len(moves)))
     heap[0][0], heap[1][0], heap[2][0], heap[3][0] = float(heuristic(source)), -0.0, 0, source
     state = np.array([1, 1, 0, 1, kernel.RUNNING], dtype=np.int32)
-    while True:
-        status = kernel.astar_slice(cells, table, costs, g, parent, closed, heap, discovered, expanded, state,
-                                    target, stride, goal, squared, SLICE)
-        if status == kernel.GROW:
-            if state[kernel.EXPANDED] >= len(expanded):
-                expanded = np.concatenate([expanded, np.zeros(len(expanded), np.int32)])
-            heap = [np.concatenate([part, np.zeros(len(part), part.dtype)]) for part in heap]
-        elif status == kernel.PAUSED:
-            if interrupt is not None and interrupt():
-                raise SearchInterrupted
-        else:
-            break
+
+    def step() -> int:
+        return kernel.astar_slice(cells, table, costs, g, parent, closed, heap, discovered, expanded, state,
+                                  target, stride, goal, squared, SLICE)
+
+    def grow() -> None:
+        nonlocal heap, expanded
+        if state[kernel.EXPANDED] >= len(expanded):
+            expanded = np.concatenate([expanded, np.zeros(len(expanded), np.int32)])
+        heap = [np.concatenate([part, np.zeros(len(part), part.dtype)]) for part in heap]
+
+    status = in_slices(kernel, step, grow, interrupt)
     done, seen = int(state[kernel.EXPANDED]), int(state[kernel.DISCOVERED])
     trace = None
     if record:   # (step, neuron, node) rows, as the Python loop records them
@@ -91,28 +91,43 @@ def grid_mnhs(cells: np.ndarray, source: int, target: int, moves: list, stride: 
     mark[source] = kernel.OPEN
     taken = np.zeros((alpha, 4), np.float64)
     arguments = (table, costs, g, parent, mark, seq_of)
+
+    def step() -> int:
+        return kernel.mnhs_slice(cells, *arguments, pool, blocks, taken, discovered, trace, state, target,
+                                 stride, goal, squared, alpha, stop == "first", SLICE)
+
+    def grow() -> None:
+        nonlocal trace, pool, blocks
+        if state[kernel.EXPANDED] + alpha > len(trace):
+            trace = np.concatenate([trace, np.zeros_like(trace)])
+        if state[kernel.FREE] < alpha * len(moves) + 1:
+            old = len(blocks[0])
+            pool = [np.concatenate([part, np.zeros_like(part)]) for part in pool]
+            kept = blocks[3][:state[kernel.FREE]]
+            spare = np.concatenate([kept, np.arange(old, 2 * old, dtype=np.int32)])
+            blocks = [np.concatenate([part, np.zeros_like(part)]) for part in blocks[:3]] + [
+                np.concatenate([spare, np.zeros(2 * old - len(spare), np.int32)])]
+            state[kernel.FREE] += old
+
+    status = in_slices(kernel, step, grow, interrupt)
+    done, seen = int(state[kernel.EXPANDED]), int(state[kernel.DISCOVERED])
+    rows = trace[:done].astype(np.int64) if record else None
+    return _finished(status == kernel.FOUND, source, target, g, parent, done, discovered[:seen], rows)
+
+
+def in_slices(kernel, step, grow, interrupt) -> int:
+    """Run a sliced search to its end: ``step()`` runs one slice and returns ``kernel``'s status;
+    on GROW ``grow()`` makes room first, on PAUSED ``interrupt`` is polled (:class:`SearchInterrupted`
+    when it returns True). Returns the final status (FOUND or EXHAUSTED)."""
     while True:
-        status = kernel.mnhs_slice(cells, *arguments, pool, blocks, taken, discovered, trace, state, target,
-                                   stride, goal, squared, alpha, stop == "first", SLICE)
+        status = step()
         if status == kernel.GROW:
-            if state[kernel.EXPANDED] + alpha > len(trace):
-                trace = np.concatenate([trace, np.zeros_like(trace)])
-            if state[kernel.FREE] < alpha * len(moves) + 1:
-                old = len(blocks[0])
-                pool = [np.concatenate([part, np.zeros_like(part)]) for part in pool]
-                kept = blocks[3][:state[kernel.FREE]]
-                spare = np.concatenate([kept, np.arange(old, 2 * old, dtype=np.int32)])
-                blocks = [np.concatenate([part, np.zeros_like(part)]) for part in blocks[:3]] + [
-                    np.concatenate([spare, np.zeros(2 * old - len(spare), np.int32)])]
-                state[kernel.FREE] += old
+            grow()
         elif status == kernel.PAUSED:
             if interrupt is not None and interrupt():
                 raise SearchInterrupted
         else:
-            break
-    done, seen = int(state[kernel.EXPANDED]), int(state[kernel.DISCOVERED])
-    rows = trace[:done].astype(np.int64) if record else None
-    return _finished(status == kernel.FOUND, source, target, g, parent, done, discovered[:seen], rows)
+            return status
 
 
 def _start(cells: np.ndarray, source: int, moves: list, interrupt):
