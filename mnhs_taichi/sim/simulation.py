@@ -10,9 +10,10 @@ tick of ``dt`` s:
    when the robot has left its plan (it stepped aside). The grids are redrawn (``occupancy.py``):
    the static problem's, with each zone drawn in analytically, already grown, and the clearance
    field lowered there; the robot's own surroundings are left to the controller. The re-planner
-   (``replanners.py``: warm, scratch or grid) gets them as one problem. A robot that stepped aside
-   and finds no new plan rejoins its old route when the segment back to it keeps clear of the
-   static map (the controller sees to the obstacles).
+   (``replanners.py``: warm, scratch or grid) gets them as one problem. When it finds no way and an
+   obstacle comes at the robot down a passage it fills, the robot goes out of its way
+   (``refuge.py``). A robot that stepped aside and finds no new plan rejoins its old route when the
+   segment back to it keeps clear of the static map (the controller sees to the obstacles).
 3. **Drive** (``controller.py``): the first safe move of drive, slow, wait, step aside.
 
 After the run, ``collision.contacts`` checks the whole trajectory exactly against the true motion:
@@ -35,6 +36,7 @@ from mnhs_taichi.sim.collision import CheckInterrupted, contacts
 from mnhs_taichi.sim.config import SimConfig
 from mnhs_taichi.sim.controller import choose_move, pieces
 from mnhs_taichi.sim.occupancy import Occupancy
+from mnhs_taichi.sim.refuge import refuge
 from mnhs_taichi.sim.repair import ahead_of
 from mnhs_taichi.sim.replanners import make_replanner
 from mnhs_taichi.sim.result import SimResult
@@ -144,6 +146,7 @@ class Simulation:
         self.replans_found = 0
         self.waiting_since = None   # since when a longer way round has not been taken
         self.last_plan, self.stale, self.last_kind, self.hint = 0.0, self.plan is None, "drive", self.plan
+        self.refuging = False   # the plan is a way out of an obstacle's course (refuge.py), not to the goal
         self.trajectory = [(0.0, *self.position)]
         self.traffic = Traffic(scenario.obstacles, scenario.dt)
         self.sensed_next = self.traffic.at(0)
@@ -163,15 +166,15 @@ class Simulation:
         latency = None
         if self.stale or t - self.last_plan >= config.replan_every - 1e-9 or (
                 blocked and t - self.last_plan >= config.min_gap - 1e-9):
-            latency, plan = self._replan(t, plan, zone, blocked)
+            latency, plan = self._replan(t, plan, sensed, zone, blocked)
         move = choose_move(self.position, plan, sensed, self.problem.free, robot, scenario.dt, config)
         if move.kind != self.last_kind:
             self._event(t, move.kind + ("" if move.safe else " (no safe move: the latest contact)"))
             self.last_kind = move.kind
-        if move.plan is None and plan is not None and len(plan) > 1:
+        if move.plan is None and plan is not None and len(plan) > 1 and not self.refuging:
             self.hint = np.vstack([move.point, plan[1:]])   # the old route, from where the robot stepped to
         self.plan, self.stale = move.plan, self.stale or move.plan is None
-        self.hint = self.plan if self.plan is not None else self.hint
+        self.hint = self.plan if self.plan is not None and not self.refuging else self.hint
         self.tick += 1
         self.position, self.t = move.point, self.tick * scenario.dt
         self.trajectory.append((self.t, *self.position))
@@ -183,29 +186,33 @@ class Simulation:
             self._event(self.t, "goal reached")
         return tick
 
-    def _replan(self, t: float, plan, zone, blocked: bool):
+    def _replan(self, t: float, plan, sensed, zone, blocked: bool):
         started = time.perf_counter()
         free, grown, field = self.occupancy.at(zone, self.position)
         problem = self.problem.regridded(free, grown, field).moved(self.position)
         found = self.replanner.again(problem, self.hint, zone, lost=self.stale)
         self.replans_found += found is not None
+        away = refuge(problem, sensed, self.config.margin) if found is None else None
         why = "off the plan" if self.stale else "blocked ahead" if blocked else "steady"
         self.replan_ms.append((time.perf_counter() - started) * 1e3)
         notify(self.observer, "on_replan", t, self.replan_ms[-1])
         hint, robot = self.hint, self.scenario.robot
-        if found is None and self.stale and hint is not None and len(hint) > 1:
+        if found is None and away is None and self.stale and hint is not None and len(hint) > 1:
             back = np.vstack([self.position, hint[1:]])   # the old route, if the robot can rejoin it
             if keeps_clearance(self.problem.free, back[:2], robot.radius):
                 found, why = back, why + ", back to the old route"
         if found is not None and self._waits_for(t, plan, found, blocked):
             why, found = why + f", a way {path_length(found):.0f} px long not taken", None
-        if found is not None:
-            plan, self.stale, self.waiting_since = found, False, None
+        if found is not None or away is not None:
+            plan, self.stale, self.waiting_since, self.refuging = (found, False, None, found is None) if (
+                found is not None) else (away, False, self.waiting_since, True)
             self.plans.append((t, plan))
+            why += "" if found is not None else f", no path: out of the way, {path_length(away):.0f} px"
         elif self.stale:
             plan = None
         self._event(t, f"re-plan ({why}, {self.replan_ms[-1]:.0f} ms): " + (
-            f"{path_length(found):.1f} px" if found is not None else "no path" + ("" if plan is None else ", keeping the plan")))
+            f"{path_length(plan):.1f} px" if found is not None or away is not None else
+            "no path" + ("" if plan is None else ", keeping the plan")))
         self.last_plan = t
         return self.replan_ms[-1], plan
 
@@ -216,7 +223,7 @@ class Simulation:
         robot gets there), and for ``patience`` s once it is within it (the controller slows or waits);
         an obstacle that stays longer is gone round."""
         config = self.config
-        if plan is None or self.stale or len(plan) < 2:
+        if plan is None or self.stale or self.refuging or len(plan) < 2:
             return False
         if path_length(found) <= (1.0 + config.detour_slack) * path_length(ahead_of(plan, self.position)):
             return False
