@@ -61,7 +61,8 @@ def reachable_cells(grown: np.ndarray, start) -> set:
     while queue:
         x, y = queue.popleft()
         for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
-            if 0 <= ny < grown.shape[0] and 0 <= nx < grown.shape[1] and grown[ny, nx] and (nx, ny) not in seen:
+            inside = 0 <= ny < grown.shape[0] and 0 <= nx < grown.shape[1]
+            if inside and grown[ny, nx] and (nx, ny) not in seen:
                 seen.add((nx, ny))
                 queue.append((nx, ny))
     return seen
@@ -98,7 +99,8 @@ def test_the_refuge_is_the_nearest_reachable_cell_off_the_walkers_course(taichi_
     distance = math.dist(end, problem.source)
     for x, y in reachable_cells(problem.grown, tuple(problem.start)):
         if math.dist((x + 0.5, y + 0.5), problem.source) < distance - 1e-9:
-            assert course_gap((x + 0.5, y + 0.5), walker.centre[0], walker.velocity[0], reach) < widest, (x, y)
+            gap = course_gap((x + 0.5, y + 0.5), walker.centre[0], walker.velocity[0], reach)
+            assert gap < widest, (x, y)
 
 
 def test_no_refuge_when_nothing_comes_at_the_robot_or_a_step_aside_will_do(taichi_cpu):
@@ -112,7 +114,8 @@ def test_no_refuge_when_nothing_comes_at_the_robot_or_a_step_aside_will_do(taich
     # Under the pocket, the walker coming: the controller's step aside takes the robot into it.
     below = Problem.build(free, radius, (120, 52), (5, 52)).moved((120.5, 52.5))
     coming = discs([[230.0, 52.0]], [[-20.0, 0.0]], [9.0])
-    assert threats(coming, below.source, radius, MARGIN, 300.0).all() and refuge(below, coming, MARGIN) is None
+    assert threats(coming, below.source, radius, MARGIN, 300.0).all()
+    assert refuge(below, coming, MARGIN) is None
 
 
 @pytest.mark.slow

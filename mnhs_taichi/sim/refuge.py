@@ -54,7 +54,8 @@ def refuge(problem, sensed: Sensed, margin: float) -> np.ndarray | None:
     threat = threats(sensed, problem.source, problem.radius, margin, reach)
     if not threat.any():
         return None
-    coming = Sensed(*(getattr(sensed, name)[threat] for name in ("centre", "velocity", "half", "rho", "speed")))
+    coming = Sensed(sensed.centre[threat], sensed.velocity[threat], sensed.half[threat], sensed.rho[threat],
+                    sensed.speed[threat])
     course = courses(coming, reach, margin)
     drawn = course.rho + np.hypot(*course.half.T) + problem.radius + math.sqrt(2.0)
     crossed = paint(runs(course, drawn - np.hypot(*course.half.T), problem.shape), problem.shape)
