@@ -6,8 +6,9 @@ The re-planners (``mnhs_taichi.sim.replanners``): ``warm`` (ours: one engine kep
 ``scratch`` (a new fused planner at every re-plan), ``grid`` (8-connected grid A*, MNHS alpha = 1,
 from the robot's cell at every re-plan, pulled taut), ``dstar`` (D* Lite, one incremental search kept
 all run long, pulled taut). Seed s > 0 also shifts every obstacle's phase at random
-(``sim.world.shifted``). ``--baseline-seeds`` runs the two baselines on the first seeds only (each of
-their runs takes minutes on a 1000 x 1000 map). Each run is one process with Taichi on one thread;
+(``sim.world.shifted``). ``--baseline-seeds`` runs the other re-planners on the first seeds only, and
+``--seeds-for dstar=5`` one of them on fewer still (a D* Lite run among a thousand people takes
+minutes); the slowest re-planners' runs start first. Each run is one process with Taichi on one thread;
 ``--jobs`` runs that many side by side (their latencies are then measured beside one another). Exits 1
 if any run collides.
 
@@ -162,15 +163,26 @@ def main(argv=None) -> int:
     parser.add_argument("--scenarios", nargs="*", default=sorted(p.stem for p in SCENARIOS.glob("*.toml")))
     parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--baseline-seeds", type=int, default=20)
+    parser.add_argument("--seeds-for", nargs="*", default=[], metavar="REPLANNER=N",
+                        help="fewer (or more) seeds for one re-planner, e.g. dstar=5")
     parser.add_argument("--replanners", nargs="*", default=list(REPLANNERS), choices=REPLANNERS)
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--shadow-every", type=int, default=8, help="check every K-th warm re-plan against the "
                         "scratch planner after the run (0: none)")
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
+    counts = {r: args.seeds if r == "warm" else args.baseline_seeds for r in args.replanners}
+    for item in args.seeds_for:
+        replanner, _, n = item.partition("=")
+        if replanner not in counts or not n.isdigit():
+            parser.error(f"--seeds-for {item}: expected REPLANNER=N with one of {', '.join(args.replanners)}")
+        counts[replanner] = int(n)
     bounds = {name: lower_bound(name) for name in args.scenarios}
-    tasks = [(name, replanner, seed, bounds[name], args.shadow_every) for replanner in args.replanners for name in args.scenarios
-             for seed in range(args.seeds if replanner == "warm" else args.baseline_seeds)]
+    # The slowest re-planners first, so that the last runs to finish are short ones.
+    slowest = ("dstar", "scratch", "grid", "warm")
+    tasks = [(name, replanner, seed, bounds[name], args.shadow_every)
+             for replanner in sorted(args.replanners, key=slowest.index) for name in args.scenarios
+             for seed in range(counts[replanner])]
     runs, t0 = [], time.perf_counter()
     with get_context("spawn").Pool(args.jobs) as pool:
         for k, metrics in enumerate(pool.imap_unordered(one_run, tasks), 1):
@@ -182,8 +194,9 @@ def main(argv=None) -> int:
     text = table(runs, args.scenarios)
     print(text)
     args.out.mkdir(parents=True, exist_ok=True)
+    fewer = f"--seeds-for {' '.join(args.seeds_for)} " if args.seeds_for else ""
     write_atomic(args.out / "dynamic.md",
-                 f"`python benchmarks/dynamic.py --seeds {args.seeds} --baseline-seeds {args.baseline_seeds} "
+                 f"`python benchmarks/dynamic.py --seeds {args.seeds} --baseline-seeds {args.baseline_seeds} {fewer}"
                  f"--replanners {' '.join(args.replanners)} --jobs {args.jobs} --shadow-every {args.shadow_every} "
                  f"--scenarios {' '.join(args.scenarios)}`, "
                  f"{time.perf_counter() - t0:.0f} s\n\n{text}\n")
