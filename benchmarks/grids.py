@@ -7,8 +7,9 @@ exact clearance check of a path (``keeps_clearance``) on the same grids.
 For each scenario, ``--samples`` moments spread over its first 30 s: the obstacles sensed there, as
 the simulator senses them, their zones, and the robot at its start. Prints per scenario the zones,
 the runs the grown grid is painted from, and the median milliseconds (each the least of 3 runs) of
-each step: ``runs``, ``paint``, ``gap_bound`` (the parts of ``at``), then ``at`` whole (with its
-maximum), then the exact check of the straight line from the start to the goal, whatever it meets.
+each step of the numpy drawing: ``runs``, ``paint``, ``gap_bound``, then its ``at`` whole, then ``at``
+as it runs on the CPU backend (one kernel launch draws the zones; with its maximum), then the exact
+check of the straight line from the start to the goal, whatever it meets. Taichi on one thread.
 """
 
 import argparse
@@ -40,21 +41,24 @@ def main(argv=None) -> int:
     parser.add_argument("--samples", type=int, default=40)
     args = parser.parse_args(argv)
 
+    import mnhs_taichi
+    from mnhs_taichi import drawing
     from mnhs_taichi.geometry import keeps_clearance
     from mnhs_taichi.sim import SimConfig, Simulation, load_scenario
     from mnhs_taichi.sim.occupancy import gap_bound, paint, runs
     from mnhs_taichi.sim.world import sense, zones
 
-    config = SimConfig()
-    print("| scenario | zones (median) | grown runs (median) | runs ms | paint ms | gap_bound ms | at ms (median, max) "
-          "| exact clearance check ms |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    mnhs_taichi.init("cpu", threads=1)   # as a simulation runs in benchmarks/dynamic.py
+    compiled, config = drawing.compiled, SimConfig()
+    print("| scenario | zones (median) | grown runs (median) | runs ms | paint ms | gap_bound ms | at by numpy ms "
+          "| at ms (median, max) | exact clearance check ms |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name in args.scenarios:
         simulation = Simulation(load_scenario(SCENARIOS / f"{name}.toml"))
         simulation.start()
         occupancy, problem, scenario = simulation.occupancy, simulation.problem, simulation.scenario
         line = np.array([problem.source, problem.target])
-        rows = {key: [] for key in ("zones", "runs", "runs_ms", "paint_ms", "gap_ms", "at_ms", "check_ms")}
+        rows = {key: [] for key in ("zones", "runs", "runs_ms", "paint_ms", "gap_ms", "numpy_ms", "at_ms", "check_ms")}
         for t in np.linspace(0.0, min(30.0, scenario.time_limit), args.samples):
             zone = zones(sense(scenario.obstacles, float(t)), config.replan_every, config.margin)
             reach_ms, reach = timed(lambda zone=zone: runs(zone, zone.rho + problem.radius + math.sqrt(2.0),
@@ -62,12 +66,17 @@ def main(argv=None) -> int:
             paint_ms, _ = timed(lambda reach=reach: paint(reach, problem.shape))
             gap_ms, _ = timed(lambda reach=reach: gap_bound(reach, problem.shape))
             at_ms, (free, _grown, _field) = timed(lambda zone=zone: occupancy.at(zone, problem.source))
+            drawing.compiled = lambda: False   # the same grids by numpy alone
+            numpy_ms, _ = timed(lambda zone=zone: occupancy.at(zone, problem.source))
+            drawing.compiled = compiled
             check_ms, _ = timed(lambda free=free: keeps_clearance(free, line, problem.radius))
-            for key, value in zip(rows, (len(zone), len(reach[0]), reach_ms, paint_ms, gap_ms, at_ms, check_ms)):
+            for key, value in zip(rows, (len(zone), len(reach[0]), reach_ms, paint_ms, gap_ms, numpy_ms, at_ms,
+                                         check_ms)):
                 rows[key].append(value)
         median = {key: statistics.median(values) for key, values in rows.items()}
         print(f"| {name} | {median['zones']:.0f} | {median['runs']:.0f} | {median['runs_ms']:.2f} | "
-              f"{median['paint_ms']:.2f} | {median['gap_ms']:.2f} | {median['at_ms']:.2f}, {max(rows['at_ms']):.2f} | "
+              f"{median['paint_ms']:.2f} | {median['gap_ms']:.2f} | {median['numpy_ms']:.2f} | "
+              f"{median['at_ms']:.2f}, {max(rows['at_ms']):.2f} | "
               f"{median['check_ms']:.2f} |", flush=True)
     return 0
 

@@ -104,3 +104,27 @@ def test_painting_runs_counts_overlaps_and_repeats(count):
         expected[r, a:b] = True
     assert np.array_equal(paint((row, first, end), shape), expected)
     assert not paint((row[:0], first[:0], end[:0]), shape).any()
+
+
+@pytest.mark.parametrize("seed, count, height, width", [(0, 15, 120, 220), (1, 400, 123, 217), (2, 3000, 200, 300)])
+def test_the_kernels_draw_the_grids_numpy_draws_bit_for_bit(taichi_cpu, monkeypatch, seed, count, height, width):
+    from mnhs_taichi import drawing
+
+    rng = np.random.default_rng(40 + seed)
+    static = rng.random((height, width)) > 0.02
+    static[30:45, 20:70] = False
+    static[:12, :12] = True
+    occupancy = Occupancy(Problem.build(static, 2.5, (5, 5)), keep_clear=9.0)
+    assert drawing.compiled()
+    sensed = crowd(rng, count, width, height)
+    sensed = Sensed(np.vstack([sensed.centre, [[-4e6, 3e6]]]), np.vstack([sensed.velocity, [[0, 0]]]),
+                    np.vstack([sensed.half, [[1.0, 1.0]]]), np.r_[sensed.rho, 2.0], np.r_[sensed.speed, 0.0])
+    for zone, position in ((zones(sensed, 0.25, 1.0), np.array([70.3, 60.8])),
+                           (zones(sensed, 0.25, 1.0), np.array([1.2, 0.4])),
+                           (zones(crowd(rng, 0, 1, 1), 0.25, 1.0), np.array([50.5, 50.5]))):
+        by_kernel = occupancy.at(zone, position)
+        monkeypatch.setattr(drawing, "compiled", lambda: False)
+        by_numpy = occupancy.at(zone, position)
+        monkeypatch.undo()
+        for a, b in zip(by_kernel, by_numpy):
+            assert a.dtype == b.dtype and np.array_equal(a, b)

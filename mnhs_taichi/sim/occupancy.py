@@ -6,6 +6,7 @@ import math
 import cv2
 import numpy as np
 
+from mnhs_taichi import drawing
 from mnhs_taichi.sim.world import Sensed
 
 
@@ -40,22 +41,40 @@ class Occupancy:
         robot clear), and so are the robot's own cell and its neighbours in ``grown``: every plan is
         checked exactly against ``free`` with the radius anyway.
 
-        No loop over the zones: each zone's cells in one row are a run of columns (:func:`runs`), and
-        the runs of all zones are painted at once (:func:`paint`)."""
+        On the CPU backend one kernel launch draws every zone, row by row, into copies of the static
+        grids (``drawing.py``). Elsewhere numpy does, with no loop over the zones: each zone's cells in
+        one row are a run of columns (:func:`runs`), and the runs of all zones are painted at once
+        (:func:`paint`). The two give the same cells (a test holds them to each other bit for bit)."""
         position = np.asarray(position, dtype=np.float64)
-        shape = self.static.shape
-        free = self.static & ~spared(paint(runs(zone, zone.rho, shape), shape), position, self.keep_clear)
-        reach = runs(zone, zone.rho + self.radius + math.sqrt(2.0), shape)
-        grown = self.static_grown & ~spared(paint(reach, shape), position, max(self.keep_clear - self.radius - 2.0, 0.0))
+        keep_grown = max(self.keep_clear - self.radius - 2.0, 0.0)
+        if len(zone) and drawing.compiled():
+            free, grown, field = self._drawn(zone, position, keep_grown)
+        else:
+            shape = self.static.shape
+            free = self.static & ~spared(paint(runs(zone, zone.rho, shape), shape), position, self.keep_clear)
+            reach = runs(zone, zone.rho + self.radius + math.sqrt(2.0), shape)
+            grown = self.static_grown & ~spared(paint(reach, shape), position, keep_grown)
+            field = self._bounded(gap_bound(reach, shape)) if len(zone) and len(reach[0]) else (
+                self.static_clearance.copy())
         x, y = int(position[0]), int(position[1])
         grown[max(y - 1, 0):y + 2, max(x - 1, 0):x + 2] = self.static[max(y - 1, 0):y + 2, max(x - 1, 0):x + 2]
-        if len(zone) and len(reach[0]):
-            bound = np.repeat(gap_bound(reach, shape), BLOCK, axis=1)[:, None, :]
-            field = np.minimum(self.blocks, bound).reshape(self.blocks.shape[0] * BLOCK, -1)
-            field = field if field.shape == shape else np.ascontiguousarray(field[:shape[0], :shape[1]])
-        else:
-            field = self.static_clearance.copy()
         return free, grown, field
+
+    def _drawn(self, zone: Sensed, position: np.ndarray, keep_grown: float):
+        """:meth:`at`'s grids by the kernel (``drawing.py``): the same cells, the same bound."""
+        height, width = self.static.shape
+        table = np.column_stack([zone.centre, zone.half, zone.rho, zone.rho + self.radius + math.sqrt(2.0)])
+        free, grown = self.static.copy(), self.static_grown.copy()
+        near = np.zeros((-(-height // BLOCK), -(-width // BLOCK)), dtype=bool)
+        drawing.draw_zones(table, position, self.keep_clear, keep_grown, BLOCK, free, grown, near)
+        return free, grown, self._bounded(blocks_bound(near)) if near.any() else self.static_clearance.copy()
+
+    def _bounded(self, coarse: np.ndarray) -> np.ndarray:
+        """The static clearance field lowered to ``coarse``, one bound per BLOCK x BLOCK block."""
+        height, width = self.static.shape
+        field = np.minimum(self.blocks, np.repeat(coarse, BLOCK, axis=1)[:, None, :])
+        field = field.reshape(self.blocks.shape[0] * BLOCK, -1)
+        return field if field.shape == (height, width) else np.ascontiguousarray(field[:height, :width])
 
 
 Runs = tuple[np.ndarray, np.ndarray, np.ndarray]   # (row, first column, column after the last), one per run
@@ -135,6 +154,10 @@ def gap_bound(cells: Runs, shape: tuple[int, int], block: int = BLOCK) -> np.nda
     height, width = shape
     row, first, end = cells
     coarse = (-(-height // block), -(-width // block))
-    near = paint((row // block, first // block, (end - 1) // block + 1), coarse)
+    return blocks_bound(paint((row // block, first // block, (end - 1) // block + 1), coarse), block)
+
+
+def blocks_bound(near: np.ndarray, block: int = BLOCK) -> np.ndarray:
+    """:func:`gap_bound` from the grid of blocks ``near`` (True on each block that holds a cell)."""
     distance = cv2.distanceTransform((~near).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     return np.maximum(block * distance - (block - 1) * math.sqrt(2.0), 0.0)
