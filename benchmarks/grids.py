@@ -50,15 +50,16 @@ def main(argv=None) -> int:
 
     mnhs_taichi.init("cpu", threads=1)   # as a simulation runs in benchmarks/dynamic.py
     compiled, config = drawing.compiled, SimConfig()
-    print("| scenario | zones (median) | grown runs (median) | runs ms | paint ms | gap_bound ms | at by numpy ms "
-          "| at ms (median, max) | exact clearance check ms |")
+    print("| scenario | zones (median) | grown runs (median) | runs ms | paint ms | gap_bound ms "
+          "| at by numpy ms | at ms (median, max) | exact clearance check ms |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name in args.scenarios:
         simulation = Simulation(load_scenario(SCENARIOS / f"{name}.toml"))
         simulation.start()
         occupancy, problem, scenario = simulation.occupancy, simulation.problem, simulation.scenario
         line = np.array([problem.source, problem.target])
-        rows = {key: [] for key in ("zones", "runs", "runs_ms", "paint_ms", "gap_ms", "numpy_ms", "at_ms", "check_ms")}
+        rows = {key: [] for key in ("zones", "runs", "runs_ms", "paint_ms", "gap_ms", "numpy_ms", "at_ms",
+                                    "check_ms")}
         for t in np.linspace(0.0, min(30.0, scenario.time_limit), args.samples):
             zone = zones(sense(scenario.obstacles, float(t)), config.replan_every, config.margin)
             reach_ms, reach = timed(lambda zone=zone: runs(zone, zone.rho + problem.radius + math.sqrt(2.0),
@@ -70,8 +71,8 @@ def main(argv=None) -> int:
             numpy_ms, _ = timed(lambda zone=zone: occupancy.at(zone, problem.source))
             drawing.compiled = compiled
             check_ms, _ = timed(lambda free=free: keeps_clearance(free, line, problem.radius))
-            for key, value in zip(rows, (len(zone), len(reach[0]), reach_ms, paint_ms, gap_ms, numpy_ms, at_ms,
-                                         check_ms)):
+            values = (len(zone), len(reach[0]), reach_ms, paint_ms, gap_ms, numpy_ms, at_ms, check_ms)
+            for key, value in zip(rows, values):
                 rows[key].append(value)
         median = {key: statistics.median(values) for key, values in rows.items()}
         print(f"| {name} | {median['zones']:.0f} | {median['runs']:.0f} | {median['runs_ms']:.2f} | "

@@ -62,5 +62,6 @@ def draw(zone, position, keep_free: float, keep_grown: float, block: int, free, 
     ``position``; ``near`` (coarse, uint8) set to 1 on each ``block`` x ``block`` block that holds a
     cell of a zone's reach in grown (spared or not)."""
     height, width = free.shape
-    _kernel_draw(zone, float(position[0]), float(position[1]), float(keep_free), float(keep_grown), int(block),
-                 height, width, free.reshape(-1), grown.reshape(-1), near.reshape(-1))
+    x, y = float(position[0]), float(position[1])
+    _kernel_draw(zone, x, y, float(keep_free), float(keep_grown), int(block), height, width, free.reshape(-1),
+                 grown.reshape(-1), near.reshape(-1))

@@ -106,8 +106,9 @@ def test_painting_runs_counts_overlaps_and_repeats(count):
     assert not paint((row[:0], first[:0], end[:0]), shape).any()
 
 
-@pytest.mark.parametrize("seed, count, height, width", [(0, 15, 120, 220), (1, 400, 123, 217), (2, 3000, 200, 300)])
-def test_the_kernels_draw_the_grids_numpy_draws_bit_for_bit(taichi_cpu, monkeypatch, seed, count, height, width):
+@pytest.mark.parametrize("seed, count, height, width",
+                         [(0, 15, 120, 220), (1, 400, 123, 217), (2, 3000, 200, 300)])
+def test_the_kernel_draws_the_grids_numpy_draws_bit_for_bit(taichi_cpu, monkeypatch, seed, count, height, width):
     from mnhs_taichi import drawing
 
     rng = np.random.default_rng(40 + seed)
