@@ -17,7 +17,7 @@ median / p95 / max, the share of re-plans that found a path, and of every ``--sh
 re-plan (at most 4 a run), how often warm found a path where the scratch planner, run in shadow on
 the same grids after the run, found one) and writes it, the per-run metrics and a
 figure of seed 0's trajectories to ``benchmarks/results/dynamic.{md,json,png}`` (the JSON keeps the
-trajectories of seed 0 only).
+trajectories of seed 0 only); each run's metrics also go to ``dynamic.runs.jsonl`` there as it ends.
 """
 
 import argparse
@@ -184,16 +184,20 @@ def main(argv=None) -> int:
              for replanner in sorted(args.replanners, key=slowest.index) for name in args.scenarios
              for seed in range(counts[replanner])]
     runs, t0 = [], time.perf_counter()
-    with get_context("spawn").Pool(args.jobs) as pool:
+    args.out.mkdir(parents=True, exist_ok=True)
+    finished = args.out / "dynamic.runs.jsonl"   # each run as it ends: a long benchmark cut short keeps them
+    finished.write_text("")
+    with get_context("spawn").Pool(args.jobs) as pool, finished.open("a") as log:
         for k, metrics in enumerate(pool.imap_unordered(one_run, tasks), 1):
             runs.append(metrics)
+            log.write(json.dumps({key: value for key, value in metrics.items() if key != "trajectory"}) + "\n")
+            log.flush()
             print(f"[{k}/{len(tasks)} {time.perf_counter() - t0:.0f} s] {metrics['scenario']} {metrics['replanner']} "
                   f"seed {metrics['seed']}: reached {metrics['reached']}, collisions {metrics['collisions']}, "
                   f"p95 {metrics['replan_ms']['p95']} ms", file=sys.stderr, flush=True)
     runs.sort(key=lambda r: (r["scenario"], REPLANNERS.index(r["replanner"]), r["seed"]))
     text = table(runs, args.scenarios)
     print(text)
-    args.out.mkdir(parents=True, exist_ok=True)
     fewer = f"--seeds-for {' '.join(args.seeds_for)} " if args.seeds_for else ""
     write_atomic(args.out / "dynamic.md",
                  f"`python benchmarks/dynamic.py --seeds {args.seeds} --baseline-seeds {args.baseline_seeds} {fewer}"
