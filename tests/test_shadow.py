@@ -66,13 +66,14 @@ def test_the_shadow_check_counts_what_scratch_and_warm_found(taichi_cpu, tmp_pat
     (tmp_path / "door.toml").write_text(DOOR.format(map="door.png"))
     bench = dynamic_benchmark()
     simulation = Simulation(load_scenario(tmp_path / "door.toml"), replanner="warm", seed=0)
-    samples = bench.watch(simulation, 3)
+    samples = bench.watch(simulation, 1)   # the first re-plans: the door shut at first, then opening
     result = simulation.run()
     assert result.reached and result.contacts == []
-    assert len(samples) == min(bench.SHADOW_MOST, len(result.replan_ms) // 3)
+    assert len(samples) == min(bench.SHADOW_MOST, len(result.replan_ms))
     counts = bench.shadow(simulation, samples, seed=0)
     assert counts["sampled"] == len(samples)
     ways = [connected(problem.grown, problem.start, problem.goal) for problem, *_ in samples]
+    assert True in ways and False in ways   # both cases are sampled
     # Scratch and warm each find a path exactly where the grid has a way (here a straight gap).
     assert counts["scratch_found"] == sum(ways)
     assert [warm for *_, warm in samples] == ways
