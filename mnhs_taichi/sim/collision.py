@@ -21,7 +21,6 @@ import numpy as np
 from mnhs_taichi.sim.scenario import Obstacle
 
 
-
 @dataclass(frozen=True)
 class Contact:
     """The first moment ``time`` s of an overlap, with ``what``: "obstacle k" or "map"."""

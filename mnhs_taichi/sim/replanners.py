@@ -34,6 +34,7 @@ from mnhs_taichi.sim.config import REPLANNERS, SimConfig
 from mnhs_taichi.sim.repair import repair, taut
 from mnhs_taichi.sim.world import Sensed
 
+
 def detours(plan: np.ndarray, zone: Sensed, radius: float, most: int = SimConfig().detours) -> list:
     """Ways around the obstacle zones that ``plan`` crosses (nearest first, at most ``most``): for
     each, the plan with four waypoints added where it crosses, two on either side of the zone, so
