@@ -203,13 +203,15 @@ class Simulation:
                 found, why = back, why + ", back to the old route"
         if found is not None and self._waits_for(t, plan, found, blocked):
             why, found = why + f", a way {path_length(found):.0f} px long not taken", None
-        if found is not None or away is not None:
-            plan, self.stale, self.waiting_since, self.refuging = (found, False, None, found is None) if (
-                found is not None) else (away, False, self.waiting_since, True)
-            self.plans.append((t, plan))
-            why += "" if found is not None else f", no path: out of the way, {path_length(away):.0f} px"
+        if found is not None:
+            plan, self.stale, self.waiting_since, self.refuging = found, False, None, False
+        elif away is not None:
+            plan, self.stale, self.refuging = away, False, True
+            why += f", no path: out of the way, {path_length(away):.0f} px"
         elif self.stale:
             plan = None
+        if found is not None or away is not None:
+            self.plans.append((t, plan))
         self._event(t, f"re-plan ({why}, {self.replan_ms[-1]:.0f} ms): " + (
             f"{path_length(plan):.1f} px" if found is not None or away is not None else
             "no path" + ("" if plan is None else ", keeping the plan")))
