@@ -42,6 +42,26 @@ def exact_optimum(map_name: str, scen_index: int) -> dict:
     return next(r for r in rows if r["map"] == map_name and r["scen_index"] == scen_index)
 
 
+def reachable_cells(free: np.ndarray, start) -> set:
+    """The free cells (x, y) joined to ``start`` through shared edges (SPEC's corner rule): a plain
+    breadth-first search, the independent reference of the connectivity checks; empty when
+    ``start`` is not free."""
+    from collections import deque
+
+    start = tuple(int(v) for v in start)
+    height, width = free.shape
+    if not free[start[1], start[0]]:
+        return set()
+    seen, todo = {start}, deque([start])
+    while todo:
+        x, y = todo.popleft()
+        for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            if 0 <= nx < width and 0 <= ny < height and free[ny, nx] and (nx, ny) not in seen:
+                seen.add((nx, ny))
+                todo.append((nx, ny))
+    return seen
+
+
 def random_grid(rng: np.random.Generator, shape, density: float) -> np.ndarray:
     return rng.random(shape) >= density
 

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import random_grid
+from conftest import random_grid, reachable_cells
 
 from mnhs_taichi.geometry import (
     keeps_clearance,
@@ -316,25 +316,6 @@ def test_nearest_free_cell_window_search_equals_a_full_scan():
         assert nearest_free_cell(free, corner) == (cols[k], rows[k])
 
 
-def bfs_reachable(free: np.ndarray, a, b) -> bool:
-    """A plain breadth-first search over free cells through shared edges (the corner rule)."""
-    from collections import deque
-
-    height, width = free.shape
-    if not (free[a[1], a[0]] and free[b[1], b[0]]):
-        return False
-    seen, todo = {tuple(a)}, deque([tuple(a)])
-    while todo:
-        x, y = todo.popleft()
-        if (x, y) == tuple(b):
-            return True
-        for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
-            if 0 <= nx < width and 0 <= ny < height and free[ny, nx] and (nx, ny) not in seen:
-                seen.add((nx, ny))
-                todo.append((nx, ny))
-    return False
-
-
 def test_connected_equals_a_breadth_first_search():
     from mnhs_taichi.maps.grid import connected
 
@@ -342,7 +323,7 @@ def test_connected_equals_a_breadth_first_search():
     for _ in range(150):
         free = random_grid(rng, (13, 17), 0.42)
         a, b = (tuple(int(v) for v in rng.integers(0, (17, 13))) for _ in range(2))
-        assert connected(free, a, b) == bfs_reachable(free, a, b), (a, b)
+        assert connected(free, a, b) == (b in reachable_cells(free, a)), (a, b)
 
 
 def test_nearest_segments_are_the_densely_sampled_nearest():

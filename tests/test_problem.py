@@ -2,10 +2,10 @@
 references for the grown grid, connectivity and the path check."""
 
 import math
-from collections import deque
 
 import numpy as np
 import pytest
+from conftest import reachable_cells
 
 from mnhs_taichi import EndpointError, Planner, PlannerConfig, Problem
 from mnhs_taichi.maps.grid import clearance
@@ -32,26 +32,13 @@ def grown_by_brute_force(free: np.ndarray, radius: float) -> np.ndarray:
     return out
 
 
-def reachable_by_bfs(free: np.ndarray, a, b) -> bool:
-    seen, todo = {a}, deque([a])
-    while todo:
-        x, y = todo.popleft()
-        if (x, y) == b:
-            return True
-        for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
-            if 0 <= nx < free.shape[1] and 0 <= ny < free.shape[0] and free[ny, nx] and (nx, ny) not in seen:
-                seen.add((nx, ny))
-                todo.append((nx, ny))
-    return False
-
-
 def test_the_grown_grid_and_the_endpoints():
     free = blocks()
     problem = Problem.build(free, 2.5, (3, 20), (55, 20))
     assert np.array_equal(problem.grown, grown_by_brute_force(free, 2.5))
     assert np.array_equal(problem.free, free) and problem.radius == 2.5
     assert problem.start == (3, 20) and problem.source.tolist() == [3.5, 20.5]
-    assert problem.reachable == reachable_by_bfs(problem.grown, (3, 20), (55, 20)) is True
+    assert problem.reachable == ((55, 20) in reachable_cells(problem.grown, (3, 20))) is True
     assert np.array_equal(problem.clearance, clearance(problem.grown))
 
 

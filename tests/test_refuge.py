@@ -3,12 +3,11 @@ courses; the refuge, against a breadth-first search of its own; and the shipped 
 walker as wide as the corridor comes at the robot, reached without contact by every re-planner on
 seeds where the robot used to be cornered."""
 
-import collections
 import math
 
 import numpy as np
 import pytest
-from conftest import PROJECT
+from conftest import PROJECT, reachable_cells
 
 from mnhs_taichi.problem import Problem
 from mnhs_taichi.sim.config import SimConfig
@@ -53,19 +52,6 @@ def pocket_corridor() -> np.ndarray:
     free[40:64, :] = True
     free[24:40, 110:130] = True
     return free
-
-
-def reachable_cells(grown: np.ndarray, start) -> set:
-    """The cells of ``grown`` 4-connected to ``start``: a breadth-first search."""
-    seen, queue = {start}, collections.deque([start])
-    while queue:
-        x, y = queue.popleft()
-        for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
-            inside = 0 <= ny < grown.shape[0] and 0 <= nx < grown.shape[1]
-            if inside and grown[ny, nx] and (nx, ny) not in seen:
-                seen.add((nx, ny))
-                queue.append((nx, ny))
-    return seen
 
 
 def course_gap(point, centre, velocity, reach) -> float:

@@ -3,12 +3,11 @@ plans each again from scratch after the run): what it keeps is what the warm eng
 answered, and its counts agree with an independent answer to "is there a way", a breadth-first
 search of each kept problem's grown grid."""
 
-import collections
 import importlib.util
 
 import numpy as np
 import pytest
-from conftest import PROJECT
+from conftest import PROJECT, reachable_cells
 
 DOOR = """
 map = "{map}"
@@ -39,20 +38,6 @@ def dynamic_benchmark():
     return module
 
 
-def connected(grown: np.ndarray, start, goal) -> bool:
-    seen, queue = {tuple(start)}, collections.deque([tuple(start)])
-    while queue:
-        x, y = queue.popleft()
-        if (x, y) == tuple(goal):
-            return True
-        for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
-            inside = 0 <= ny < grown.shape[0] and 0 <= nx < grown.shape[1]
-            if inside and grown[ny, nx] and (nx, ny) not in seen:
-                seen.add((nx, ny))
-                queue.append((nx, ny))
-    return False
-
-
 @pytest.mark.slow
 def test_the_shadow_check_counts_what_scratch_and_warm_found(taichi_cpu, tmp_path):
     import cv2
@@ -72,7 +57,7 @@ def test_the_shadow_check_counts_what_scratch_and_warm_found(taichi_cpu, tmp_pat
     assert len(samples) == min(bench.SHADOW_MOST, len(result.replan_ms))
     counts = bench.shadow(simulation, samples, seed=0)
     assert counts["sampled"] == len(samples)
-    ways = [connected(problem.grown, problem.start, problem.goal) for problem, *_ in samples]
+    ways = [tuple(problem.goal) in reachable_cells(problem.grown, problem.start) for problem, *_ in samples]
     assert True in ways and False in ways   # both cases are sampled
     # Scratch and warm each find a path exactly where the grid has a way (here a straight gap).
     assert counts["scratch_found"] == sum(ways)
