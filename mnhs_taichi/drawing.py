@@ -6,9 +6,8 @@ import numpy as np
 
 def compiled() -> bool:
     """Draw by the kernel? Taichi running (or started here) on the CPU backend."""
-    from mnhs_taichi.runtime import ensure_started, on_cpu
+    from mnhs_taichi.runtime import on_cpu
 
-    ensure_started()
     return on_cpu()
 
 

@@ -210,11 +210,11 @@ class Simulation:
             why += f", no path: out of the way, {path_length(away):.0f} px"
         elif self.stale:
             plan = None
-        if found is not None or away is not None:
+        taken = found is not None or away is not None
+        if taken:
             self.plans.append((t, plan))
         self._event(t, f"re-plan ({why}, {self.replan_ms[-1]:.0f} ms): " + (
-            f"{path_length(plan):.1f} px" if found is not None or away is not None else
-            "no path" + ("" if plan is None else ", keeping the plan")))
+            f"{path_length(plan):.1f} px" if taken else "no path" + ("" if plan is None else ", keeping the plan")))
         self.last_plan = t
         return self.replan_ms[-1], plan
 
