@@ -213,7 +213,8 @@ class Simulation:
         taken = found is not None or away is not None
         if taken:
             self.plans.append((t, plan))
-        answer = f"{path_length(plan):.1f} px" if taken else "no path" + ("" if plan is None else ", keeping the plan")
+        answer = f"{path_length(plan):.1f} px" if taken else (
+            "no path" + ("" if plan is None else ", keeping the plan"))
         self._event(t, f"re-plan ({why}, {self.replan_ms[-1]:.0f} ms): {answer}")
         self.last_plan = t
         return self.replan_ms[-1], plan
