@@ -1,6 +1,7 @@
 """The re-planner's grids for a crowd (``sim/occupancy.py``, ``sim/world.zones``), vectorised over
 every obstacle, against plain per-cell and per-obstacle references."""
 
+import dataclasses
 import math
 
 import cv2
@@ -120,8 +121,13 @@ def test_the_kernel_draws_the_grids_numpy_draws_bit_for_bit(taichi_cpu, monkeypa
     sensed = crowd(rng, count, width, height)
     sensed = Sensed(np.vstack([sensed.centre, [[-4e6, 3e6]]]), np.vstack([sensed.velocity, [[0, 0]]]),
                     np.vstack([sensed.half, [[1.0, 1.0]]]), np.r_[sensed.rho, 2.0], np.r_[sensed.speed, 0.0])
-    for zone, position in ((zones(sensed, 0.25, 1.0), np.array([70.3, 60.8])),
-                           (zones(sensed, 0.25, 1.0), np.array([1.2, 0.4])),
+    swept = zones(sensed, 0.25, 1.0)
+    assert swept.owner is not None and len(np.unique(swept.owner)) == len(sensed)
+    # The kernel draws each obstacle's copies together (zone.owner); the cells do not depend on
+    # that: each copy on its own (no owner) and all copies as one group give the same.
+    for zone, position in ((swept, np.array([70.3, 60.8])), (swept, np.array([1.2, 0.4])),
+                           (dataclasses.replace(swept, owner=None), np.array([70.3, 60.8])),
+                           (dataclasses.replace(swept, owner=np.zeros(len(swept), int)), np.array([70.3, 60.8])),
                            (zones(crowd(rng, 0, 1, 1), 0.25, 1.0), np.array([50.5, 50.5]))):
         by_kernel = occupancy.at(zone, position)
         monkeypatch.setattr(drawing, "compiled", lambda: False)

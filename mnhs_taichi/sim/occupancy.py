@@ -66,7 +66,9 @@ class Occupancy:
         table = np.column_stack([zone.centre, zone.half, zone.rho, zone.rho + self.radius + math.sqrt(2.0)])
         free, grown = self.static.copy(), self.static_grown.copy()
         near = np.zeros((-(-height // BLOCK), -(-width // BLOCK)), dtype=bool)
-        drawing.draw_zones(table, position, self.keep_clear, keep_grown, BLOCK, free, grown, near)
+        owner = np.arange(len(zone)) if zone.owner is None else zone.owner
+        starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1], True])   # one group per obstacle
+        drawing.draw_zones(table, starts, position, self.keep_clear, keep_grown, BLOCK, free, grown, near)
         return free, grown, self._bounded(blocks_bound(near)) if near.any() else self.static_clearance.copy()
 
     def _bounded(self, coarse: np.ndarray) -> np.ndarray:

@@ -57,8 +57,8 @@ def refuge(problem, sensed: Sensed, margin: float) -> np.ndarray | None:
     coming = Sensed(sensed.centre[threat], sensed.velocity[threat], sensed.half[threat], sensed.rho[threat],
                     sensed.speed[threat])
     course = courses(coming, reach, margin)
-    drawn = course.rho + np.hypot(*course.half.T) + problem.radius + math.sqrt(2.0)
-    crossed = paint(runs(course, drawn - np.hypot(*course.half.T), problem.shape), problem.shape)
+    beyond = course.rho + problem.radius + math.sqrt(2.0)   # px each course is drawn from its core box
+    crossed = paint(runs(course, beyond, problem.shape), problem.shape)
     x, y = problem.start
     region = np.zeros((height + 2, width + 2), dtype=np.uint8)
     _, _, _, (x0, y0, w, h) = cv2.floodFill(problem.grown.astype(np.uint8), region, (int(x), int(y)), 1, 0, 0,
@@ -70,7 +70,7 @@ def refuge(problem, sensed: Sensed, margin: float) -> np.ndarray | None:
         return None
     squared = np.square(xs + 0.5 - problem.source[0]) + np.square(ys + 0.5 - problem.source[1])
     k = int(np.argmin(squared))
-    if squared[k] <= np.square(2.0 * drawn.max()):
+    if squared[k] <= np.square(2.0 * (beyond + np.hypot(*course.half.T)).max()):
         return None   # a step aside, across the course, gets the robot out of the way: the controller's
     target = (int(xs[k]), int(ys[k]))
     found = mnhs_grid(problem.grown, (int(x), int(y)), target, alpha=1, connectivity=8)

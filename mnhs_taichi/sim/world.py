@@ -15,13 +15,15 @@ from mnhs_taichi.sim.scenario import Obstacle, Scenario
 class Sensed:
     """The obstacles as sensed at one moment, one row each: every shape is a rounded box, a core box
     of half size ``half`` (0 for a disc) grown by ``rho`` (a disc's radius, 0 for a box), with its
-    ``centre``, ``velocity`` and ``speed`` (constant along its route)."""
+    ``centre``, ``velocity`` and ``speed`` (constant along its route). Zones (:func:`zones`) also
+    name the ``owner`` of each: the obstacle it is a copy of, the copies of one obstacle together."""
 
     centre: np.ndarray
     velocity: np.ndarray
     half: np.ndarray
     rho: np.ndarray
     speed: np.ndarray
+    owner: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.rho)
@@ -85,7 +87,7 @@ def zones(sensed: Sensed, horizon: float, margin: float) -> Sensed:
     grow = np.where(count > 1, length / gaps / 2.0, 0.0)
     return Sensed(centre=sensed.centre[owner] + share[:, None] * sweep[owner], velocity=np.zeros((len(owner), 2)),
                   half=sensed.half[owner].reshape(-1, 2), rho=(sensed.rho + margin + grow)[owner].astype(float),
-                  speed=sensed.speed[owner].astype(float))
+                  speed=sensed.speed[owner].astype(float), owner=owner)
 
 
 def first_contact_with(sensed: Sensed, pieces, radius: float, grow=0.0, still: bool = False) -> float:
