@@ -73,8 +73,10 @@ def _kernel_draw(zone: ti.types.ndarray(dtype=ti.f64, ndim=2), starts: ti.types.
         for k in range(starts[g], starts[g + 1]):
             cy, hy, reach = zone[k, 1], zone[k, 3], zone[k, 4 + which]
             # Every bound is clamped to the grid as a float first: a zone far off the map casts safely.
-            top = ti.min(top, ti.cast(ti.min(ti.max(ti.floor(cy - hy - reach - 1.0), 0.0), height), ti.i32))
-            bottom = ti.max(bottom, ti.cast(ti.min(ti.max(ti.floor(cy + hy + reach) + 2.0, 0.0), height), ti.i32))
+            first_row = ti.min(ti.max(ti.floor(cy - hy - reach - 1.0), 0.0), height)
+            past_last = ti.min(ti.max(ti.floor(cy + hy + reach) + 2.0, 0.0), height)
+            top = ti.min(top, ti.cast(first_row, ti.i32))
+            bottom = ti.max(bottom, ti.cast(past_last, ti.i32))
         for y in range(top, bottom):
             first, end = 0, 0   # the run being gathered (empty: none yet)
             for k in range(starts[g], starts[g + 1]):

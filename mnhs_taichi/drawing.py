@@ -11,8 +11,8 @@ def compiled() -> bool:
     return on_cpu()
 
 
-def draw_zones(table: np.ndarray, starts: np.ndarray, position, keep_free: float, keep_grown: float, block: int,
-               free: np.ndarray, grown: np.ndarray, near: np.ndarray) -> None:
+def draw_zones(table: np.ndarray, starts: np.ndarray, position, keep_free: float, keep_grown: float,
+               block: int, free: np.ndarray, grown: np.ndarray, near: np.ndarray) -> None:
     """Each row of ``table`` ((N, 6): cx, cy, hx, hy, its reach in ``free``, in ``grown``) drawn into
     the (H, W) bool grids ``free`` and ``grown`` as False, except within ``keep_free`` / ``keep_grown``
     px of ``position``; ``near`` (bool, a cell per ``block`` x ``block`` block) set True on each block

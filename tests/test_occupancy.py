@@ -125,9 +125,10 @@ def test_the_kernel_draws_the_grids_numpy_draws_bit_for_bit(taichi_cpu, monkeypa
     assert swept.owner is not None and len(np.unique(swept.owner)) == len(sensed)
     # The kernel draws each obstacle's copies together (zone.owner); the cells do not depend on
     # that: each copy on its own (no owner) and all copies as one group give the same.
+    one_group = dataclasses.replace(swept, owner=np.zeros(len(swept), int))
     for zone, position in ((swept, np.array([70.3, 60.8])), (swept, np.array([1.2, 0.4])),
                            (dataclasses.replace(swept, owner=None), np.array([70.3, 60.8])),
-                           (dataclasses.replace(swept, owner=np.zeros(len(swept), int)), np.array([70.3, 60.8])),
+                           (one_group, np.array([70.3, 60.8])),
                            (zones(crowd(rng, 0, 1, 1), 0.25, 1.0), np.array([50.5, 50.5]))):
         by_kernel = occupancy.at(zone, position)
         monkeypatch.setattr(drawing, "compiled", lambda: False)
