@@ -31,7 +31,8 @@ CORRIDOR, KEEP = 1, 2
 
 def class_routes(sight, first, count: int, obstacles) -> list:
     """``first`` and up to ``count - 1`` local detours of it, pairwise in different classes."""
-    from mnhs_taichi.engine.seeding import attach, coarse_grid, coarse_route
+    from mnhs_taichi.engine.seeding import attach, coarse_route
+    from mnhs_taichi.maps.grid import coarse_grid
     from mnhs_taichi.geometry.homotopy import same_class
 
     start, goal = first.points[0], first.points[-1]

@@ -326,6 +326,32 @@ def test_connected_equals_a_breadth_first_search():
         assert connected(free, a, b) == (b in reachable_cells(free, a)), (a, b)
 
 
+def test_connected_by_blocks_first_equals_a_breadth_first_search():
+    """Grids large enough for the blocks to be asked first (``blocks_connected``): the answer is the
+    search's either way, the blocks never claim a way the cells do not have, and they do answer
+    some of the questions (else the test would not reach them). Most grids have a wall across, some
+    with a one-cell door, so free blocks lie on both sides of a closed wall."""
+    from mnhs_taichi.maps.grid import blocks_connected, connected
+
+    rng = np.random.default_rng(5)
+    answered = 0
+    for k in range(120):
+        shape = (int(rng.integers(16, 70)), int(rng.integers(16, 70)))
+        free = random_grid(rng, shape, [0.01, 0.03, 0.08, 0.3][k % 4])
+        if k % 3:   # a wall across, with a door one cell wide in one of two
+            wall = int(rng.integers(4, shape[1] - 4))
+            free[:, wall] = False
+            free[int(rng.integers(0, shape[0])), wall] = k % 3 == 2
+        a, b = (tuple(int(v) for v in rng.integers(0, shape[::-1])) for _ in range(2))
+        truth, before = b in reachable_cells(free, a), free.copy()
+        by_blocks = bool(free[a[1], a[0]] and free[b[1], b[0]]) and blocks_connected(free, a, b)
+        assert connected(free, a, b) == truth, (k, a, b)
+        assert truth or not by_blocks, (k, a, b)
+        assert np.array_equal(free, before)   # the fill looks at the grid's own bytes, never writes
+        answered += by_blocks
+    assert answered >= 10
+
+
 def test_nearest_segments_are_the_densely_sampled_nearest():
     """Each point's nearest segment of a polyline (the first of equals) and its distance, against
     every segment sampled at 2,001 points; a segment of length zero included."""

@@ -9,7 +9,8 @@ from maps_fixture import paper_map
 
 from mnhs_taichi import PlannerConfig, plan
 from mnhs_taichi.engine import ea
-from mnhs_taichi.engine.seeding import coarse_grid, first_population, seed_path, waypoints
+from mnhs_taichi.engine.seeding import first_population, seed_path, waypoints
+from mnhs_taichi.maps.grid import coarse_grid
 from mnhs_taichi.geometry import path_length, validate_path
 from mnhs_taichi.sight import ReferenceSight, TaichiSight
 

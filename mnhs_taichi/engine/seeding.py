@@ -24,6 +24,7 @@ import numpy as np
 
 from mnhs_taichi.engine import ea
 from mnhs_taichi.geometry.polyline import arc_lengths, points_at
+from mnhs_taichi.maps.grid import coarse_grid
 from mnhs_taichi.search.mnhs import mnhs_grid
 from mnhs_taichi.engine.refine import shortcut
 from mnhs_taichi.sight import Sight
@@ -48,15 +49,6 @@ class SeedPath:
     @property
     def waypoints(self) -> np.ndarray:
         return self.points[1:-1]
-
-
-def coarse_grid(free: np.ndarray, factor: int) -> np.ndarray:
-    """(ceil(H/k), ceil(W/k)) bool: a coarse cell is free when all its k x k pixels are."""
-    height, width = free.shape
-    rows, cols = -(-height // factor), -(-width // factor)
-    padded = np.zeros((rows * factor, cols * factor), dtype=bool)
-    padded[:height, :width] = free
-    return padded.reshape(rows, factor, cols, factor).all(axis=(1, 3))
 
 
 def attach(sight: Sight, coarse: np.ndarray, factor: int, point: np.ndarray) -> tuple[int, int] | None:

@@ -12,7 +12,6 @@ only error is float64 rounding (~1e-12 px), far inside SPEC's eps = 1e-3 px band
 in ``kernels/los.py`` runs the same walk in float32.
 """
 
-import itertools
 import math
 
 import numpy as np
@@ -161,14 +160,7 @@ def path_clearance(free: np.ndarray, path: np.ndarray, reach: float = math.inf) 
     # The outside: distance to the border is linear along a segment, least at a vertex.
     best = float(np.min([path[:, 0], width - path[:, 0], path[:, 1], height - path[:, 1]]))
     margin = min(reach, max(height, width))
-    pieces = []
-    for a, b in itertools.pairwise(path) if len(path) > 1 else [(path[0], path[0])]:
-        # A long segment is looked at in pieces, so only the obstacles near it are measured (with a
-        # finite reach; the distance to the segment is the least over its pieces).
-        count = 1 if not math.isfinite(reach) else max(1, math.ceil(np.hypot(*(b - a)) / _PIECE))
-        ends = a + np.linspace(0.0, 1.0, count + 1)[:, None] * (b - a)
-        pieces.extend(itertools.pairwise(ends))
-    a, b = np.array([p[0] for p in pieces]), np.array([p[1] for p in pieces])
+    a, b = _pieces(path, reach)
     # Each piece's window: its bounding box grown by the margin, in whole cells, inside the map.
     low = np.maximum(np.floor(np.minimum(a, b) - margin).astype(np.int64), 0)
     high = np.clip(np.ceil(np.maximum(a, b) + margin).astype(np.int64), 0, [width, height])
@@ -185,6 +177,25 @@ def path_clearance(free: np.ndarray, path: np.ndarray, reach: float = math.inf) 
         boxes = np.stack([cols, rows, cols + 1, rows + 1], axis=1).astype(np.float64)
         best = min(best, float(_segment_box_distance(a[owner], b[owner], boxes).min()))
     return best
+
+
+def _pieces(path: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """The segments of ``path`` (K >= 1 points; one point is one segment) cut, with a finite
+    ``reach``, into ``count = max(1, ceil(length / _PIECE))`` equal pieces each, so only the obstacles
+    near a long segment are measured (its distance is the least over its pieces): the ends (P, 2) of
+    every piece. A segment's cuts lie at i * (1 / count) of it, its end exactly at 1 (np.linspace's
+    arithmetic)."""
+    a, b = (path[:-1], path[1:]) if len(path) > 1 else (path[:1], path[:1])
+    count = np.ones(len(a), dtype=np.int64)
+    if math.isfinite(reach):
+        count = np.maximum(np.ceil(np.hypot(*(b - a).T) / _PIECE).astype(np.int64), 1)
+    owner = np.repeat(np.arange(len(a)), count)
+    index = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count)   # i, 0 .. count - 1
+    ratio = 1.0 / count[owner]
+    t0 = index * ratio
+    t1 = np.where(index + 1 == count[owner], 1.0, (index + 1) * ratio)
+    d = b[owner] - a[owner]
+    return a[owner] + t0[:, None] * d, a[owner] + t1[:, None] * d
 
 
 def _windows_gathered(free: np.ndarray, low: np.ndarray, high: np.ndarray) -> tuple:

@@ -182,24 +182,67 @@ def as_grid_map(m) -> GridMap:
 NOT_CONNECTED = "start and goal are not connected"   # the note every planner gives
 
 
+_BLOCK = 4   # cells per side of the blocks that connected() tries first
+
+
 def connected(free: np.ndarray, a, b) -> bool:
     """Can a point robot get from cell ``a`` to cell ``b`` (x, y) on ``free`` at all?
 
     Free cells connect through a shared edge only: a shared corner alone touches the two other
     cells, and where one of them is an obstacle that corner is closed (SPEC's corner rule). So the
-    4-connected components of the free cells (OpenCV) are exactly the reachable regions.
+    4-connected components of the free cells (OpenCV) are exactly the reachable regions. The
+    blocks are asked first (:func:`blocks_connected`, a sixteenth of the cells); only where they
+    cannot tell does the flood fill run on the cells themselves.
     """
-    import cv2
-
     (ax, ay), (bx, by) = a, b
     if not (free[ay, ax] and free[by, bx]):
         return False
-    # A flood fill from a over free cells (4-connected, equal values only) touches a's region alone.
+    return blocks_connected(free, a, b) or bool(_flooded(free, a)[by, bx])
+
+
+def blocks_connected(free: np.ndarray, a, b, block: int = _BLOCK) -> bool:
+    """True when the ``block`` x ``block`` blocks that hold cells ``a`` and ``b`` are wholly free and
+    joined by wholly free blocks, edge to edge: then a and b are connected (the cells of a free
+    block are, and two free blocks side by side share a whole edge of free cells). False says
+    nothing: the cells may still be connected through blocks that are not wholly free."""
+    height, width = free.shape
+    if height < 4 * block or width < 4 * block:
+        return False   # too few blocks to be worth it
+    coarse = coarse_grid(free, block)
+    (ax, ay), (bx, by) = (int(a[0]) // block, int(a[1]) // block), (int(b[0]) // block, int(b[1]) // block)
+    return bool(coarse[ay, ax] and coarse[by, bx] and _flooded(coarse, (ax, ay))[by, bx])
+
+
+def _flooded(free: np.ndarray, a) -> np.ndarray:
+    """(H, W) uint8 view, nonzero on the cells 4-connected to cell ``a`` (x, y) over free cells: one
+    flood fill (equal values only) that touches a's region alone."""
+    import cv2
+
     height, width = free.shape
     mask = np.zeros((height + 2, width + 2), dtype=np.uint8)
-    cv2.floodFill(np.asarray(free, dtype=np.uint8), mask, (int(ax), int(ay)), 1, 0, 0,
-                  flags=4 | cv2.FLOODFILL_MASK_ONLY | (1 << 8))
-    return bool(mask[by + 1, bx + 1])
+    # The grid as bytes: a view where OpenCV takes one (a mask-only fill leaves the image as it is).
+    viewed = free.dtype == np.bool_ and free.flags.c_contiguous and free.flags.writeable
+    image = free.view(np.uint8) if viewed else np.ascontiguousarray(free, dtype=np.uint8)
+    cv2.floodFill(image, mask, (int(a[0]), int(a[1])), 1, 0, 0, flags=4 | cv2.FLOODFILL_MASK_ONLY | (1 << 8))
+    return mask[1:-1, 1:-1]
+
+
+def coarse_grid(free: np.ndarray, factor: int) -> np.ndarray:
+    """(ceil(H/k), ceil(W/k)) bool: a coarse cell is free when all its k x k pixels are (a block
+    that the map's edge cuts is not)."""
+    height, width = free.shape
+    rows, cols = -(-height // factor), -(-width // factor)
+    padded = np.zeros((rows * factor, cols * factor), dtype=bool)
+    padded[:height, :width] = free
+    # The rows of each block ANDed together, then the columns: k - 1 passes over strided views each,
+    # some 20 times faster on a 1000 x 1000 map than numpy's .all over the blocks' two axes.
+    strips = padded[0::factor]
+    for i in range(1, factor):
+        strips = strips & padded[i::factor]
+    coarse = strips[:, 0::factor]
+    for i in range(1, factor):
+        coarse = coarse & strips[:, i::factor]
+    return np.ascontiguousarray(coarse)
 
 
 def problem_grid(base_free: np.ndarray, radius: float, start=None, goal=None, unknown=None):

@@ -11,7 +11,7 @@ import numpy as np
 
 from mnhs_taichi.geometry import segments_blocked, validate_path
 from mnhs_taichi.geometry.polyline import nearest_segment
-from mnhs_taichi.engine.seeding import coarse_grid
+from mnhs_taichi.maps.grid import coarse_grid
 from mnhs_taichi.search.mnhs import mnhs_grid
 from mnhs_taichi.sight import TaichiSight, confirmed_chain
 
